@@ -9,6 +9,8 @@ A run lives in ``runs/<experiment>/<seed>-<utc time>/``::
     learning_curve.csv   one row per rollout: steps, episodes, mean return, success rate
     tensorboard/         SB3's TensorBoard logs
     metrics.json         training time, env-steps/s and the deterministic evaluation
+    evaluations.csv      with ``training.eval_every_steps``: the nominal flight every N steps
+    best/                the best of those evaluations (agents.best_model)
 
 One seed drives everything: PPO's torch and numpy generators, the env copies (copy ``i``
 is seeded ``seed + i``) and the action sampling. With the same config, seed and machine
@@ -38,6 +40,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ProgressBarCallback
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
+from .best_model import EVALUATIONS_FILE, BestModelCallback, best_figures
 from .provenance import write_provenance
 from .vec_adapter import AscentSB3VecEnv
 
@@ -95,6 +98,8 @@ def make_model(spec: ExperimentSpec, env: Any, tensorboard: Path) -> PPO:
         vf_coef=p.vf_coef,
         max_grad_norm=p.max_grad_norm,
         target_kl=p.target_kl or None,
+        use_sde=p.use_sde,
+        sde_sample_freq=p.sde_sample_freq,
         policy_kwargs={
             "net_arch": list(p.net_arch),
             "activation_fn": activation[p.activation_fn],
@@ -184,13 +189,19 @@ def read_curve(run_dir: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
 
 
-def _truncate_curve(run_dir: Path, timesteps: int) -> None:
-    """Drop learning-curve rows written after the checkpoint a run resumes from."""
-    rows = [r for r in read_curve(run_dir) if r["timesteps"] <= timesteps]
-    (run_dir / CURVE_FILE).unlink(missing_ok=True)
-    for row in rows:
-        append_curve(run_dir, {k: (int(v) if k in ("timesteps", "episodes") else v)
-                               for k, v in row.items()})
+def _truncate_rows(path: Path, timesteps: int) -> None:
+    """Drop the rows of a per-step CSV (learning curve, evaluations) written after the
+    checkpoint a run resumes from."""
+    if not path.exists():
+        return
+    with path.open(newline="") as handle:
+        reader = csv.DictReader(handle)
+        fields = reader.fieldnames or []
+        rows = [row for row in reader if float(row["timesteps"]) <= timesteps]
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fields)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def extend_run(run_dir: Path, spec: ExperimentSpec, total: int) -> ExperimentSpec:
@@ -260,12 +271,17 @@ def train(
         model = PPO.load(checkpoint / MODEL_FILE, env=env, device="cpu")
         done = int(json.loads((checkpoint / "state.json").read_text())["num_timesteps"])
         model.set_random_seed(spec.seed + done)
-        _truncate_curve(run_dir, done)
+        for name in (CURVE_FILE, EVALUATIONS_FILE):
+            _truncate_rows(run_dir / name, done)
     else:
         model = make_model(spec, env, run_dir / "tensorboard")
         done = 0
         (run_dir / CURVE_FILE).unlink(missing_ok=True)
     callbacks: list[BaseCallback] = [RunCallback(spec, run_dir)]
+    evaluator = None
+    if spec.training.eval_every_steps:
+        evaluator = BestModelCallback(spec, run_dir, spec.training.eval_every_steps)
+        callbacks.append(evaluator)
     if progress_bar:
         callbacks.append(ProgressBarCallback())
     remaining = max(spec.ppo.n_timesteps - done, 0)
@@ -278,6 +294,8 @@ def train(
             tb_log_name="ppo",
         )
     wall = time.perf_counter() - start
+    if evaluator is not None and remaining:
+        evaluator.evaluate()  # the final model competes for best/ too
     save_checkpoint(model, run_dir)
     model.save(run_dir / MODEL_FILE)
     if isinstance(env, VecNormalize):
@@ -308,5 +326,8 @@ def training_metrics(
         },
         "nominal": evaluate_policy_nominal(run_dir, spec),
     }
+    best = best_figures(run_dir)
+    if best is not None:
+        metrics["best"] = best
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     return metrics

@@ -76,6 +76,10 @@ class RewardSpec:
     #: "always": the mass term as written; "near_orbit": times exp(-mean of the linear
     #: error ratios), so mass kept by cutting off on a wrong orbit earns nothing.
     mass_credit: Literal["always", "near_orbit"] = "always"
+    #: With ``near_orbit``: the credit's error ratios are taken against the tolerances
+    #: times ``max(curriculum scale, mass_credit_scale)``, so the mass term keeps paying
+    #: near (not only inside) the orbit when the curriculum has shrunk the tolerances.
+    mass_credit_scale: float = field(default=1.0, metadata=bounded(ge=1.0))
     crash_penalty: float = field(default=10.0, metadata=bounded(ge=0.0))
     shaping_weight: float = field(default=0.0, metadata=bounded(ge=0.0))
 
@@ -122,6 +126,11 @@ class PPOSpec:
     max_grad_norm: float = field(default=0.5, metadata=bounded(gt=0.0))
     target_kl: float = field(default=0.0, metadata=bounded(ge=0.0))  # 0: no early stop
     log_std_init: float = field(default=-1.0, metadata=bounded(ge=-10.0, le=2.0))
+    #: Generalised state-dependent exploration (Raffin et al., 2022): noise that is a
+    #: function of the state, redrawn every ``sde_sample_freq`` steps (-1: once per
+    #: rollout), so exploration is smooth along a trajectory instead of white.
+    use_sde: bool = False
+    sde_sample_freq: int = field(default=-1, metadata=bounded(ge=-1))
     net_arch: tuple[int, ...] = (64, 64)
     activation_fn: Literal["tanh", "relu", "elu"] = "tanh"
 
@@ -145,6 +154,9 @@ class TrainingSpec:
     """
 
     checkpoint_every_steps: int = field(default=100_000, metadata=bounded(ge=1))
+    #: Fly the nominal mission deterministically this often and keep the best model
+    #: (``best/``, ``evaluations.csv``); 0: never.
+    eval_every_steps: int = field(default=0, metadata=bounded(ge=0))
     torch_threads: int = field(default=1, metadata=bounded(ge=1, le=64))
     curriculum_start_scale: float = field(default=1.0, metadata=bounded(ge=1.0))
     curriculum_fraction: float = field(default=0.5, metadata=bounded(gt=0.0, le=1.0))

@@ -65,7 +65,8 @@ def terminal_reward(
         ops.minimum(ops.fabs(errors["apogee_error_m"]) / tol_a, cap),
         ops.minimum(ops.fabs(errors["inclination_error_rad"]) / tol_i, cap),
     )
-    ratio = (terms[0] + terms[1] + terms[2]) / 3.0
+    gate = tolerance_scale / max(tolerance_scale, spec.mass_credit_scale)
+    ratio = gate * (terms[0] + terms[1] + terms[2]) / 3.0
     if spec.orbit_error_scale == "log":
         terms = tuple(ops.log(1.0 + term) for term in terms)
     error = (terms[0] + terms[1] + terms[2]) / 3.0

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from ascentgym.envs import AscentEnv  # registers ascentgym/Ascent-v0
 from ascentgym.envs.physics.backend import SCALAR
+from ascentgym.envs.rewards import terminal_reward
 from ascentgym.experiments import EXPERIMENTS_DIR
 from support import FINAL_KEYS, HORIZONTAL, pitch_action
 
@@ -265,17 +266,17 @@ def test_final_info_is_consistent(programme_episode):
     assert info["final_mass_kg"] < payload + last["dry_mass_kg"] + last["propellant_mass_kg"]
 
 
-def _reward_terms(info) -> tuple[float, tuple[float, float, float]]:
+def _reward_terms(info, cap: float = 100.0) -> tuple[float, tuple[float, float, float]]:
     """From the files: the mass kept of the last stage's propellant, clipped to [0, 1],
-    and the perigee, apogee and inclination error ratios to the tolerances, capped at 100."""
+    and the perigee, apogee and inclination error ratios to the tolerances, capped."""
     last = VEHICLE["stages"][-1]
     dry = VEHICLE["payload_mass_kg"] + last["dry_mass_kg"]
     kept = min(max((info["final_mass_kg"] - dry) / last["propellant_mass_kg"], 0.0), 1.0)
     tol = MISSION["tolerances"]
     ratios = (
-        min(abs(info["perigee_error_m"]) / (tol["perigee_km"] * 1e3), 100.0),
-        min(abs(info["apogee_error_m"]) / (tol["apogee_km"] * 1e3), 100.0),
-        min(abs(info["inclination_error_rad"]) / math.radians(tol["inclination_deg"]), 100.0),
+        min(abs(info["perigee_error_m"]) / (tol["perigee_km"] * 1e3), cap),
+        min(abs(info["apogee_error_m"]) / (tol["apogee_km"] * 1e3), cap),
+        min(abs(info["inclination_error_rad"]) / math.radians(tol["inclination_deg"]), cap),
     )
     return kept, ratios
 
@@ -291,8 +292,9 @@ def test_terminal_reward_follows_the_documented_formula(programme_episode):
 
 def test_log_orbit_error_is_the_log_of_the_linear_terms(programme_episode):
     """orbit_error_scale = "log": each capped term e becomes ln(1 + e) (RewardSpec)."""
-    env = gym.make(ENV_ID, overrides=(*UNIT_REWARD[:5], 'reward.orbit_error_scale="log"',
-                                      *UNIT_REWARD[6:]))
+    env = gym.make(
+        ENV_ID, overrides=(*UNIT_REWARD[:5], 'reward.orbit_error_scale="log"', *UNIT_REWARD[6:])
+    )
     logged = _episode(env, 0, lambda info, obs: _programme(info["time_s"]))
     env.close()
     kept, ratios = _reward_terms(logged["info"][-1])
@@ -393,8 +395,11 @@ def test_air_relative_pitch_action_is_an_angle_of_attack_command():
     """env.pitch_reference = "air_velocity": pitch = gamma_air + alpha (EnvSpec), so the
     middle of a symmetric range commands zero angle of attack, and action_for_pitch inverts
     the mapping from the current state."""
-    overrides = ('env.pitch_reference="air_velocity"', "env.pitch_min_deg=-30.0",
-                 "env.pitch_max_deg=30.0")
+    overrides = (
+        'env.pitch_reference="air_velocity"',
+        "env.pitch_min_deg=-30.0",
+        "env.pitch_max_deg=30.0",
+    )
     env = gym.make(ENV_ID, overrides=overrides)
     env.reset(seed=0)
     task = env.unwrapped.task
@@ -421,3 +426,28 @@ def test_near_orbit_mass_credit_scales_the_mass_term(programme_episode):
     kept, ratios = _reward_terms(credited["info"][-1])
     ratio = sum(ratios) / 3.0
     assert credited["reward"][-1] == pytest.approx(kept * math.exp(-ratio) - ratio, rel=1e-12)
+
+
+def test_mass_credit_scale_widens_only_the_credit_tolerances(programme_episode):
+    """mass_credit_scale = k: the credit's ratios against k x the tolerances, the orbit
+    error term against the mission's own; a curriculum scale above k takes over both."""
+    overrides = (*UNIT_REWARD, 'reward.mass_credit="near_orbit"', "reward.mass_credit_scale=4.0")
+    env = gym.make(ENV_ID, overrides=overrides)
+    _episode(env, 0, lambda info, obs: _programme(info["time_s"]))
+    task = env.unwrapped.task
+    kept, _ = _reward_terms(task.final_info())
+    tol = MISSION["tolerances"]
+    # An orbit 1.5 and 3 tolerances off in perigee and apogee, 0.5 in inclination.
+    errors = {
+        "perigee_error_m": -1.5 * tol["perigee_km"] * 1e3,
+        "apogee_error_m": 3.0 * tol["apogee_km"] * 1e3,
+        "inclination_error_rad": 0.5 * math.radians(tol["inclination_deg"]),
+    }
+    ratio = (1.5 + 3.0 + 0.5) / 3.0
+    spec = task.spec.reward
+    reward = terminal_reward(task.flight, spec, False, errors)
+    assert reward == pytest.approx(kept * math.exp(-ratio / 4.0) - ratio, rel=1e-12)
+    reward = terminal_reward(task.flight, spec, False, errors, tolerance_scale=8.0)
+    assert reward == pytest.approx(kept * math.exp(-ratio / 8.0) - ratio / 8.0, rel=1e-12)
+    env.close()
+

@@ -69,3 +69,38 @@ def test_it_meets_the_nominal_inclination_target(nominal):
 def test_its_delta_v_gap_to_the_optimum_is_at_most_50_mps(nominal):
     _, figures = nominal
     assert figures["dv_gap_mps"] <= 50.0
+
+
+def test_the_best_model_callback_keeps_a_policy_that_reaches_the_orbit(nominal, tmp_path):
+    """BestModelCallback (training.eval_every_steps) on the shipped policy: it flies the
+    same nominal figures as the evaluator, and saves it as best/ once; an equal flight
+    later does not replace it."""
+    from ascentgym.agents.best_model import (
+        BEST,
+        EVALUATIONS_FILE,
+        FIGURES_FILE,
+        BestModelCallback,
+        best_figures,
+    )
+    from ascentgym.agents.vec_adapter import AscentSB3VecEnv
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    spec, figures = nominal
+    venv = VecMonitor(AscentSB3VecEnv(1, spec))
+    normalizer = VecNormalize.load(str(PRETRAINED / "vecnormalize.pkl"), venv)
+    model = PPO.load(PRETRAINED / "model.zip", env=normalizer, device="cpu")
+    model.set_logger(configure(None, []))  # learn() would set one
+    callback = BestModelCallback(spec, tmp_path, every_steps=1)
+    callback.init_callback(model)
+    first = callback.evaluate()
+    for key in ("final_mass_kg", "perigee_altitude_km", "apogee_altitude_km"):
+        assert first[key] == pytest.approx(figures[key], rel=1e-9), key
+    assert first["success"]
+    assert (tmp_path / BEST / "model.zip").is_file()
+    assert best_figures(tmp_path) == json.loads(json.dumps(first))
+    saved = (tmp_path / BEST / FIGURES_FILE).stat().st_mtime_ns
+    callback.evaluate()
+    assert (tmp_path / BEST / FIGURES_FILE).stat().st_mtime_ns == saved
+    assert len((tmp_path / EVALUATIONS_FILE).read_text().splitlines()) == 3  # header + 2

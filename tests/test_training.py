@@ -3,6 +3,7 @@ and the evaluation harness's figures for the optimum itself."""
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ascentgym.agents.best_model import BEST, EVALUATIONS_FILE, is_better
 from ascentgym.agents.evaluate import evaluate_law, reference_optimum
 from ascentgym.agents.train import CHECKPOINT, read_curve, train
 from ascentgym.envs.config import load_experiment
@@ -28,6 +30,7 @@ TINY = (
     "ppo.n_epochs=2",
     "ppo.n_timesteps=512",
     "training.checkpoint_every_steps=128",
+    "training.eval_every_steps=256",
 )
 
 
@@ -95,6 +98,21 @@ def test_a_short_run_leaves_a_complete_run_folder(tiny_run):
     assert {"final_mass_kg", "dv_gap_mps", "perigee_altitude_km", "success"} <= set(nominal)
     curve = read_curve(run_dir)
     assert [row["timesteps"] for row in curve] == [128.0 * k for k in range(1, 5)]
+    # Nominal evaluations every 256 steps and of the final model; a 512-step policy does
+    # not reach the orbit, so there is no best model.
+    with (run_dir / EVALUATIONS_FILE).open() as handle:
+        evaluations = list(csv.DictReader(handle))
+    assert [int(row["timesteps"]) for row in evaluations] == [256, 512]
+    assert float(evaluations[-1]["final_mass_kg"]) == pytest.approx(nominal["final_mass_kg"])
+    assert not (run_dir / BEST).exists() and "best" not in saved
+
+
+def test_a_best_model_must_reach_the_orbit_and_keep_more_mass():
+    orbit = {"success": True, "final_mass_kg": 450.0}
+    assert is_better(orbit, None)
+    assert not is_better({"success": False, "final_mass_kg": 470.0}, None)
+    assert is_better({"success": True, "final_mass_kg": 451.0}, orbit)
+    assert not is_better({"success": True, "final_mass_kg": 449.0}, orbit)
 
 
 def _policy_weights(run_dir: Path) -> list[np.ndarray]:
@@ -122,7 +140,7 @@ def test_same_config_and_seed_give_the_same_metrics(tiny_run, tmp_path):
 def test_a_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     """SIGKILL a training process once it has written a checkpoint, then resume it: the run
     trains to its full length and its learning curve has no step twice."""
-    overrides = (*TINY[:-2], "ppo.n_timesteps=6000", "training.checkpoint_every_steps=256")
+    overrides = (*TINY[:-3], "ppo.n_timesteps=6000", "training.checkpoint_every_steps=256")
     command = [sys.executable, "-m", "ascentgym.agents.cli", "train", "--no-progress",
                "--runs", str(tmp_path)]
     for text in overrides:
@@ -223,3 +241,16 @@ def test_linear_learning_rate_falls_to_zero_over_the_run():
     assert learning_rate(3e-4, "constant") == 3e-4
     with pytest.raises(ConfigError, match="learning_rate_schedule"):
         load_experiment(None, ['ppo.learning_rate_schedule="cosine"'])
+
+
+def test_gsde_settings_reach_the_ppo_model(tmp_path):
+    """ppo.use_sde / ppo.sde_sample_freq: rl-zoo3's names, passed on to SB3's PPO."""
+    from ascentgym.agents.train import make_model, make_training_env
+
+    spec = _tiny("ppo.use_sde=true", "ppo.sde_sample_freq=8")
+    env = make_training_env(spec)
+    model = make_model(spec, env, tmp_path)
+    assert model.use_sde and model.sde_sample_freq == 8
+    assert not make_model(_tiny(), env, tmp_path).use_sde
+    with pytest.raises(ConfigError, match="sde_sample_freq: must be at least -1"):
+        load_experiment(None, ["ppo.sde_sample_freq=-2"])

@@ -1,0 +1,103 @@
+"""Periodic deterministic evaluation of a training run and its best model (rl-zoo3's
+``EvalCallback`` with ``best_model``, judged the way ``ascentgym evaluate`` judges).
+
+Every ``training.eval_every_steps`` the current policy flies the nominal mission
+deterministically, with the live ``VecNormalize`` statistics. Each evaluation is a row
+of ``evaluations.csv``; a flight inside the mission's tolerances that keeps more mass
+than every earlier one is saved as ``best/`` (model, statistics, ``figures.json``).
+
+The evaluation env is its own (seed 0, no dispersions), so training draws the same random
+numbers with or without it.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import Any
+
+from ascentgym.envs.config import ExperimentSpec
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecNormalize
+
+BEST = "best"
+FIGURES_FILE = "figures.json"
+EVALUATIONS_FILE = "evaluations.csv"
+EVALUATION_FIELDS = (
+    "timesteps",
+    "final_mass_kg",
+    "dv_gap_mps",
+    "perigee_altitude_km",
+    "apogee_altitude_km",
+    "inclination_deg",
+    "success",
+)
+
+
+def best_figures(run_dir: Path) -> dict[str, Any] | None:
+    """The saved best model's figures (with its ``timesteps``), or ``None``."""
+    path = run_dir / BEST / FIGURES_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def is_better(figures: dict[str, Any], best: dict[str, Any] | None) -> bool:
+    """Inside the tolerances, and more final mass than ``best`` (if any)."""
+    if not figures["success"]:
+        return False
+    return best is None or figures["final_mass_kg"] > best["final_mass_kg"]
+
+
+class BestModelCallback(BaseCallback):
+    """Evaluates the policy every ``every_steps`` (at rollout starts) and keeps the best."""
+
+    def __init__(self, spec: ExperimentSpec, run_dir: Path, every_steps: int) -> None:
+        super().__init__()
+        self.spec = spec
+        self.run_dir = run_dir
+        self.every_steps = every_steps
+        self._last = 0
+
+    def _on_training_start(self) -> None:
+        self._last = self.num_timesteps
+
+    def _on_rollout_start(self) -> None:
+        if self.num_timesteps - self._last >= self.every_steps:
+            self._last = self.num_timesteps
+            self.evaluate()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def evaluate(self) -> dict[str, Any]:
+        """Fly the nominal mission now; log, record and keep the model if it is the best."""
+        from ascentgym.baselines.policy import fly
+
+        from .evaluate import flight_figures, make_env, reference_optimum
+        from .ppo_policy import PPOGuidance
+        from .train import save_checkpoint
+
+        env = self.model.get_env()
+        normalizer = env if isinstance(env, VecNormalize) else None
+        policy = PPOGuidance(self.model, normalizer)
+        record = fly(make_env(self.spec), policy, seed=0)
+        figures = flight_figures(record.info, reference_optimum(self.spec))
+        figures["timesteps"] = self.num_timesteps
+        append_evaluation(self.run_dir, figures)
+        for key in ("final_mass_kg", "dv_gap_mps"):
+            self.logger.record(f"eval/{key}", figures[key])
+        self.logger.record("eval/success", float(figures["success"]))
+        if is_better(figures, best_figures(self.run_dir)):
+            folder = save_checkpoint(self.model, self.run_dir, BEST)
+            (folder / FIGURES_FILE).write_text(json.dumps(figures, indent=2) + "\n")
+        return figures
+
+
+def append_evaluation(run_dir: Path, figures: dict[str, Any]) -> None:
+    path = run_dir / EVALUATIONS_FILE
+    new = not path.exists()
+    with path.open("a", newline="") as handle:
+        writer = csv.DictWriter(handle, EVALUATION_FIELDS, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+        writer.writerow(figures)
