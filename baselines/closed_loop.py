@@ -252,10 +252,9 @@ class ClosedLoopOptimum:
                 self.max_iterations,
             )
         except NotConvergedError as error:
-            iterations = int(error.unknowns[0]) if len(error.unknowns) == 1 else -1
             wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
             self.replans.append(
-                Replan(t0, trigger, False, wall, cpu, iterations, math.nan, str(error))
+                Replan(t0, trigger, False, wall, cpu, error.iterations, math.nan, str(error))
             )
             return
         self._plan = make_plan(planning, solution)

@@ -344,7 +344,8 @@ def _collocate(
         raise NotConvergedError(
             f"IPOPT stopped: {stats.get('return_status', error)}",
             np.array([violation]),
-            np.array([stats.get("iter_count", -1)]),
+            np.asarray(opti.debug.value(opti.x)).ravel(),
+            int(stats.get("iter_count", -1)),
         ) from error
     elapsed = time.perf_counter() - started
     times, states, directions = [], [], []

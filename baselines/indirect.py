@@ -29,10 +29,13 @@ from .phases import burning_params
 
 
 class NotConvergedError(RuntimeError):
-    """The shooting did not meet its boundary conditions; carries the solver's residuals."""
+    """A solver did not meet its conditions; carries its residuals, the unknowns it stopped
+    at and, where the solver counts them, its iterations (else -1)."""
 
-    def __init__(self, message: str, residuals: np.ndarray, unknowns: np.ndarray) -> None:
-        self.residuals, self.unknowns = residuals, unknowns
+    def __init__(
+        self, message: str, residuals: np.ndarray, unknowns: np.ndarray, iterations: int = -1
+    ) -> None:
+        self.residuals, self.unknowns, self.iterations = residuals, unknowns, iterations
         super().__init__(f"{message}; residuals {np.array2string(residuals, precision=3)}")
 
 

@@ -76,6 +76,7 @@ def test_failed_replans_are_counted_and_the_last_plan_flown(optimum):
     record = fly(env, stuck, seed=0)
     assert stuck.replans and stuck.failures == len(stuck.replans)
     assert all(math.isnan(r.final_mass_kg) and r.message for r in stuck.replans)
+    assert all(r.iterations == 1 for r in stuck.replans)  # IPOPT's own count
     # Every re-plan failed, so the nominal plan was flown: the open-loop replay.
     replay = fly(env, open_loop, seed=0)
     assert record.info["final_mass_kg"] == replay.info["final_mass_kg"]
