@@ -488,3 +488,25 @@ def test_timed_vertical_rise_ends_at_its_time():
     t0, y0 = optimisation_start(scenario)
     assert t0 == pytest.approx(3.25, abs=1e-9)
     assert y0[6] < scenario.initial_state[6]  # propellant burned during the rise
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_a_fast_dive_is_located_at_the_ground_inside_the_atmosphere_model(default_scenario, batch):
+    """A flight 300 m up sinking at 1.5 km/s: one 1 s RK4 step would evaluate stages
+    ~1.2 km underground, below the 1976 atmosphere's -500 m floor. Sub-steps are shortened
+    in a dive, so the impact is located (crashed, at the ground) with no range error."""
+    ops = ARRAY if batch else SCALAR
+    flight = Flight(default_scenario, ops)
+    flight.start([default_scenario.vehicle] * (2 if batch else 1))
+    state = np.array(flight.y, dtype=float).reshape(-1, 7)
+    r = state[0, :3]
+    up = r / np.linalg.norm(r)
+    state[:, :3] = r + 300.0 * up
+    state[:, 3:6] = -1500.0 * up
+    flight.y = state if batch else state[0]
+    flight.rising = np.zeros(2, dtype=bool) if batch else False
+    flight.advance(1.0, Steering(0.0))
+    assert np.all(flight.crashed)
+    for row in np.atleast_2d(flight.y):
+        assert abs(_altitude(default_scenario, row)) < 1.0
+    assert np.all(np.asarray(flight.t) == pytest.approx(300.0 / 1500.0, rel=0.05))

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from .atmosphere import ALTITUDE_MIN_M
 from .backend import ARRAY, SCALAR, ArrayOps, ScalarOps, components
 from .dynamics import AscentDynamics, FlightParams
 from .integrators import STEPPERS
@@ -430,6 +431,7 @@ class Flight:
         while ops.any(remaining > _TIME_TOLERANCE_S):
             h = ops.minimum(remaining, self.max_substep_s)
             h = ops.minimum(h, ops.maximum(self.next_event_time - self.t, 0.0))
+            h = ops.minimum(h, self._dive_limit())
             h = ops.where(remaining > _TIME_TOLERANCE_S, h, 0.0)
             h = self._substep(h, steering)
             remaining = remaining - h
@@ -440,6 +442,19 @@ class Flight:
             self.dynamic_pressure = q
             self.max_dynamic_pressure = ops.maximum(self.max_dynamic_pressure, q)
             self.max_heat_flux = ops.maximum(self.max_heat_flux, heat)
+
+    def _dive_limit(self) -> Any:
+        """Longest sub-step (s) a descending flight may take: it sinks at most to half the
+        atmosphere model's floor (ALTITUDE_MIN_M) before the impact is located, so no
+        integrator stage is evaluated outside the model (inf when climbing)."""
+        ops = self.ops
+        x, y, z, vx, vy, vz = components(self.y, 6)
+        radius = ops.sqrt(x * x + y * y + z * z)
+        sinking = -(x * vx + y * vy + z * vz) / radius
+        depth = self.scenario.body.altitude(x, y, z, ops) - 0.5 * ALTITUDE_MIN_M
+        return ops.where(
+            sinking > 1.0, ops.maximum(depth, 1.0) / ops.maximum(sinking, 1.0), math.inf
+        )
 
     def _substep(self, h: Any, steering: Steering) -> Any:
         """One integrator step of ``h`` (per flight), cut short at the first state event.
