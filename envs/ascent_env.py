@@ -62,7 +62,7 @@ class AscentEnv(gym.Env):
     | 11 | (perigee altitude - target) / target altitude |
     | 12 | (apogee altitude - target) / target altitude |
     | 13 | dynamic pressure / limit |
-    | 14 | last pitch command, as an action in [-1, 1] |
+    | 14 | last pitch command above the local horizontal / (pi/2) |
     | 15 | 1 during the vertical rise |
     | 16 | 1 while an engine burns |
     | 17 | time to the next stage burnout / 100 s |
@@ -77,8 +77,9 @@ class AscentEnv(gym.Env):
     inclination errors in units of the mission tolerances (each capped), minus
     ``crash_penalty`` on a crash or envelope violation. An optional potential-based
     shaping term ``w_s (Phi' - Phi)`` with ``Phi`` = minus the relative energy deficit
-    (``reward.shaping_weight``, off by default). See
-    :class:`~ascentgym.envs.config.RewardSpec`.
+    (``reward.shaping_weight``, off by default). With ``reward.envelope = "penalize"``
+    every step also pays ``-envelope_weight`` x the relative excess of its peak dynamic
+    pressure and heat flux over the limits. See :class:`~ascentgym.envs.config.RewardSpec`.
 
     ## Starting State
     At rest on the rotating Earth at the launch site (or at the carrier's altitude, speed
@@ -88,11 +89,13 @@ class AscentEnv(gym.Env):
 
     ## Episode End
     Terminated on engine cutoff (orbital energy reaches the target's), last-stage burnout,
-    ground impact, or a dynamic pressure or heat-flux index above the mission's limits.
+    ground impact, or a dynamic pressure or heat flux above the mission's limits (with
+    ``reward.envelope = "penalize"``: above ``envelope_breakup`` x the limits).
     Truncated at ``ascent.max_time_s``. The final ``info`` holds the injection
     ``elements`` (a, e, i, raan, argp, nu), ``perigee_altitude_m``,
     ``apogee_altitude_m``, ``inclination_rad``, their ``*_error_*`` to the target,
-    ``final_mass_kg`` and ``is_success`` (all errors inside the mission's tolerances).
+    ``final_mass_kg``, ``envelope_violated`` (a limit exceeded at any time) and
+    ``is_success`` (all errors inside the mission's tolerances, no crash, no violation).
 
     ## Arguments
     ``gymnasium.make("ascentgym/Ascent-v0", experiment=None, overrides=(), render_mode=None)``:

@@ -82,6 +82,15 @@ class RewardSpec:
     mass_credit_scale: float = field(default=1.0, metadata=bounded(ge=1.0))
     crash_penalty: float = field(default=10.0, metadata=bounded(ge=0.0))
     shaping_weight: float = field(default=0.0, metadata=bounded(ge=0.0))
+    #: Dynamic-pressure and heat-flux limits: "terminate" ends the flight at a violation
+    #: (a failure: ``-crash_penalty``); "penalize" flies on and charges every step
+    #: ``envelope_weight`` x the relative excess, ``max(q / q_max - 1, 0)`` plus the same
+    #: for the heat flux (a cost, as in constrained RL), up to ``envelope_breakup`` x a
+    #: limit, where the vehicle breaks up (a failure). Either way a flight that ever
+    #: exceeded a limit is no success.
+    envelope: Literal["terminate", "penalize"] = "terminate"
+    envelope_weight: float = field(default=1.0, metadata=bounded(ge=0.0))
+    envelope_breakup: float = field(default=1.5, metadata=bounded(ge=1.0))
 
 
 @dataclass(frozen=True)

@@ -87,6 +87,8 @@ class AscentTask:
         vehicles, winds = self._draws(rngs)
         self.flight.start(vehicles, winds)
         self.last_pitch = self._per_flight(0.5 * math.pi)
+        #: True once a flight has exceeded the dynamic-pressure or heat-flux limit.
+        self.violated = np.zeros(self.n, dtype=bool) if self.ops.is_array else False
         self.orbit = orbit_summary(self.flight)
         self.potential = shaping_potential(self.flight, self.orbit)
 
@@ -96,6 +98,8 @@ class AscentTask:
         self.flight.restart(rows, vehicles, winds)
         self.last_pitch = np.array(self.last_pitch, copy=True)
         self.last_pitch[rows] = 0.5 * math.pi
+        self.violated = np.array(self.violated, copy=True)
+        self.violated[rows] = False
         self.orbit = orbit_summary(self.flight)
         self.potential = np.array(self.potential, copy=True)
         self.potential[rows] = shaping_potential(self.flight, self.orbit)[rows]
@@ -126,7 +130,12 @@ class AscentTask:
         new_pitch = ops.where(flight.rising, 0.5 * math.pi, pitch)
         self.last_pitch = new_pitch if rows is None else ops.where(rows, new_pitch, self.last_pitch)
         self.orbit = orbit_summary(flight)
-        self.failed = ops.logical_or(flight.crashed, self.envelope_violated())
+        violation = self.envelope_violated()
+        self.violated = ops.logical_or(self.violated, violation)
+        terminate = self.spec.reward.envelope == "terminate"
+        if not terminate:
+            violation = self.envelope_violated(self.spec.reward.envelope_breakup)
+        self.failed = ops.logical_or(flight.crashed, violation)
         terminated = ops.logical_or(
             ops.logical_or(flight.cut_off, self.failed), flight.event_done[self.last_burnout_event]
         )
@@ -145,6 +154,9 @@ class AscentTask:
             if rows is not None:
                 reward = ops.where(rows, reward, 0.0)
             self.potential = potential
+        if not terminate:
+            cost = self.spec.reward.envelope_weight * self.envelope_excess()
+            reward = reward - (cost if rows is None else ops.where(rows, cost, 0.0))
         if ops.any(done):
             errors = orbit_errors(flight, self.orbit)
             final = terminal_reward(
@@ -163,12 +175,21 @@ class AscentTask:
         command = float(np.clip(self.actions.command(pitch_rad, self.pitch_reference()), -1, 1))
         return np.array([command, 0.0][: self.actions.size], dtype=np.float32)
 
-    def envelope_violated(self) -> Any:
-        """Dynamic pressure or heat flux above the mission's limits during the last step."""
+    def envelope_violated(self, factor: float = 1.0) -> Any:
+        """Dynamic pressure or heat flux above ``factor`` x the mission's limits during the
+        last step."""
         ops, f, s = self.ops, self.flight, self.scenario
         return ops.logical_or(
-            f.max_dynamic_pressure > s.max_dynamic_pressure_pa,
-            f.max_heat_flux > s.max_heat_flux_w_m2,
+            f.max_dynamic_pressure > factor * s.max_dynamic_pressure_pa,
+            f.max_heat_flux > factor * s.max_heat_flux_w_m2,
+        )
+
+    def envelope_excess(self) -> Any:
+        """Relative excess over the limits during the last step: max(q / q_max - 1, 0) plus
+        the same for the heat flux (0 inside the envelope)."""
+        ops, f, s = self.ops, self.flight, self.scenario
+        return ops.maximum(f.max_dynamic_pressure / s.max_dynamic_pressure_pa - 1.0, 0.0) + (
+            ops.maximum(f.max_heat_flux / s.max_heat_flux_w_m2 - 1.0, 0.0)
         )
 
     # ------------------------------------------------------------------ info
@@ -183,8 +204,10 @@ class AscentTask:
             "time_s": f.t,
             "cut_off": f.cut_off,
             "crashed": f.crashed,
-            "envelope_violated": self.envelope_violated(),
-            "is_success": within_tolerance(f, errors),
+            "envelope_violated": self.violated,
+            "is_success": f.ops.logical_and(
+                within_tolerance(f, errors), f.ops.logical_not(self.violated)
+            ),
         }
 
     def injection_elements(self, row: int | None = None) -> dict[str, float]:

@@ -451,3 +451,56 @@ def test_mass_credit_scale_widens_only_the_credit_tolerances(programme_episode):
     assert reward == pytest.approx(kept * math.exp(-ratio / 8.0) - ratio / 8.0, rel=1e-12)
     env.close()
 
+
+def test_penalized_envelope_flies_on_charges_the_excess_and_is_no_success():
+    """reward.envelope = "penalize": a violation does not end the flight; each step pays
+    envelope_weight x the relative excess of the step's peak q and heat flux over their
+    limits (no shaping here), and the
+    flight is no success. This zero-AoA-offset flight (alpha = -10 deg) turns flat, breaks
+    the limit at ~30 s and, with no break-up, dives into the ground; with the default
+    envelope_breakup it breaks up at 1.5 x a limit."""
+    overrides = [*UNIT_REWARD, "env.pitch_min_deg=-60.0", "env.pitch_max_deg=40.0"]
+    centre = np.array([0.0], dtype=np.float32)
+    ended = gym.make(ENV_ID, overrides=[*overrides, 'env.pitch_reference="air_velocity"'])
+    stopped = _episode(ended, 0, lambda info, obs: centre)
+    assert stopped["info"][-1]["envelope_violated"] and not stopped["info"][-1]["crashed"]
+    env = gym.make(
+        ENV_ID,
+        overrides=[
+            *overrides,
+            'env.pitch_reference="air_velocity"',
+            'reward.envelope="penalize"',
+            "reward.envelope_weight=2.0",
+            "reward.envelope_breakup=100.0",
+        ],
+    )
+    env.reset(seed=0)
+    task = env.unwrapped.task
+    q_limit = MISSION["ascent"]["max_dynamic_pressure_pa"]
+    heat_limit = MISSION["ascent"]["max_heat_flux_w_m2"]
+    charged = 0
+    while True:
+        _, reward, terminated, truncated, info = env.step(centre)
+        if terminated or truncated:
+            break
+        flight = task.flight
+        excess = max(flight.max_dynamic_pressure / q_limit - 1.0, 0.0)
+        excess += max(flight.max_heat_flux / heat_limit - 1.0, 0.0)
+        assert reward == pytest.approx(-2.0 * excess, abs=1e-12)
+        charged += excess > 0.0
+    assert info["crashed"] and info["envelope_violated"] and not info["is_success"]
+    assert info["time_s"] > stopped["info"][-1]["time_s"] + 10.0
+    assert charged >= 10
+    # With the default envelope_breakup (1.5 x the limits) the vehicle breaks up first.
+    env = gym.make(
+        ENV_ID,
+        overrides=[*overrides, 'env.pitch_reference="air_velocity"', 'reward.envelope="penalize"'],
+    )
+    broken = _episode(env, 0, lambda info, obs: centre)["info"][-1]
+    assert broken["envelope_violated"] and not broken["crashed"] and not broken["is_success"]
+    assert stopped["info"][-1]["time_s"] < broken["time_s"] < info["time_s"]
+    task = env.unwrapped.task
+    assert (
+        max(task.flight.max_dynamic_pressure / q_limit, task.flight.max_heat_flux / heat_limit)
+        > 1.5
+    )

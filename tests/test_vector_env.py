@@ -236,3 +236,40 @@ def test_infos_are_batched_like_gymnasiums_sync_vector_env(mode):
     assert ends >= 2
     ours.close()
     sync.close()
+
+
+def test_penalized_envelope_batch_matches_single_envs():
+    """reward.envelope = "penalize" keeps per-copy state (a limit exceeded once): the batch
+    must still equal single envs step for step, across autoresets (SAME_STEP)."""
+    overrides = [*OVERRIDES, 'reward.envelope="penalize"', "mission.ascent.max_time_s=60"]
+    envs = gym.make_vec(
+        ENV_ID,
+        num_envs=N,
+        vectorization_mode="vector_entry_point",
+        overrides=overrides,
+        autoreset_mode="SameStep",
+    )
+    singles = [gym.make(ENV_ID, overrides=overrides) for _ in range(N)]
+    rng = np.random.default_rng(1)
+    obs, _ = envs.reset(seed=SEED)
+    for i, env in enumerate(singles):
+        env.reset(seed=SEED + i)
+    violated = ended = 0
+    for step in range(STEPS):
+        actions = _actions(step, obs, rng)
+        obs, rewards, terminated, truncated, infos = envs.step(actions)
+        for i, env in enumerate(singles):
+            context = f"step {step} copy {i}"
+            s_obs, s_reward, s_term, s_trunc, s_info = env.step(actions[i])
+            assert rewards[i] == pytest.approx(s_reward, rel=1e-9, abs=1e-9), context
+            assert (bool(terminated[i]), bool(truncated[i])) == (s_term, s_trunc), context
+            if s_term or s_trunc:
+                _assert_close_obs(infos["final_obs"][i], s_obs, context)
+                _assert_final_info(infos["final_info"], i, s_info, context)
+                violated += int(s_info["envelope_violated"])
+                ended += 1
+                _assert_close_obs(obs[i], env.reset()[0], context)
+            else:
+                _assert_close_obs(obs[i], s_obs, context)
+    envs.close()
+    assert ended >= 3 and violated >= 1
