@@ -132,14 +132,13 @@ def test_next_step_autoreset_matches_single_envs(singles):
     assert 1 <= truncations < episodes_ended.sum()  # ... by termination and by truncation
 
 
-def test_same_step_autoreset_returns_final_obs(singles):
-    envs = _make_vec(autoreset_mode="SameStep")
-    assert envs.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
-    rng = np.random.default_rng(0)
+def _same_step_against_singles(envs, singles, rng) -> list[dict]:
+    """Step SAME_STEP ``envs`` and ``singles`` side by side; every copy's reward, flags,
+    final observation and final info must match. Returns the final infos of the singles."""
     obs, _ = envs.reset(seed=SEED)
     for i, env in enumerate(singles):
         env.reset(seed=SEED + i)
-    resets = 0
+    finals = []
     for step in range(STEPS):
         actions = _actions(step, obs, rng)
         obs, rewards, terminated, truncated, infos = envs.step(actions)
@@ -158,13 +157,19 @@ def test_same_step_autoreset_returns_final_obs(singles):
                 _assert_final_info(infos["final_info"], i, s_info, context)
                 reset_obs, _ = env.reset()
                 _assert_close_obs(obs[i], reset_obs, context)
-                resets += 1
+                finals.append(s_info)
             else:
                 _assert_close_obs(obs[i], s_obs, context)
                 if "_final_obs" in infos:
                     assert not infos["_final_obs"][i], context
     envs.close()
-    assert resets >= 4
+    return finals
+
+
+def test_same_step_autoreset_returns_final_obs(singles):
+    envs = _make_vec(autoreset_mode="SameStep")
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    assert len(_same_step_against_singles(envs, singles, np.random.default_rng(0))) >= 4
 
 
 def test_reset_seeds_copies_with_seed_plus_i(singles):
@@ -250,26 +255,5 @@ def test_penalized_envelope_batch_matches_single_envs():
         autoreset_mode="SameStep",
     )
     singles = [gym.make(ENV_ID, overrides=overrides) for _ in range(N)]
-    rng = np.random.default_rng(1)
-    obs, _ = envs.reset(seed=SEED)
-    for i, env in enumerate(singles):
-        env.reset(seed=SEED + i)
-    violated = ended = 0
-    for step in range(STEPS):
-        actions = _actions(step, obs, rng)
-        obs, rewards, terminated, truncated, infos = envs.step(actions)
-        for i, env in enumerate(singles):
-            context = f"step {step} copy {i}"
-            s_obs, s_reward, s_term, s_trunc, s_info = env.step(actions[i])
-            assert rewards[i] == pytest.approx(s_reward, rel=1e-9, abs=1e-9), context
-            assert (bool(terminated[i]), bool(truncated[i])) == (s_term, s_trunc), context
-            if s_term or s_trunc:
-                _assert_close_obs(infos["final_obs"][i], s_obs, context)
-                _assert_final_info(infos["final_info"], i, s_info, context)
-                violated += int(s_info["envelope_violated"])
-                ended += 1
-                _assert_close_obs(obs[i], env.reset()[0], context)
-            else:
-                _assert_close_obs(obs[i], s_obs, context)
-    envs.close()
-    assert ended >= 3 and violated >= 1
+    finals = _same_step_against_singles(envs, singles, np.random.default_rng(1))
+    assert len(finals) >= 3 and any(info["envelope_violated"] for info in finals)
