@@ -35,6 +35,11 @@ class EnvSpec:
     #: velocity (the action is then an angle-of-attack command, pitch = gamma_air + alpha,
     #: clipped to +-90 deg above the horizontal).
     pitch_reference: Literal["horizontal", "air_velocity"] = "horizontal"
+    #: With ``air_velocity``: the pitch is clipped to +-this above the horizontal. Above
+    #: 90 the vehicle may lean back past the vertical, so that at the end of the vertical
+    #: rise (gamma_air = 90 deg) a positive angle of attack is not a dead zone of the
+    #: action (no change, so no gradient), deg.
+    pitch_limit_deg: float = field(default=90.0, metadata=bounded(ge=90.0, le=180.0))
     #: The action [-1, 1] maps linearly onto [pitch_min_deg, pitch_max_deg] from the reference.
     pitch_min_deg: float = field(default=-60.0, metadata=bounded(ge=-90.0, le=90.0))
     pitch_max_deg: float = field(default=90.0, metadata=bounded(ge=-90.0, le=90.0))

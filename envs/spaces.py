@@ -55,7 +55,8 @@ class ActionMap:
     """Action in [-1, 1] -> pitch (rad), linear from a reference angle; optional yaw.
 
     The reference is the local horizontal (0), or with ``relative_to_air`` the air-relative
-    flight-path angle, and the pitch is then clipped to +-pi/2 above the horizontal.
+    flight-path angle, and the pitch is then clipped to +-``pitch_limit_rad`` (pi/2
+    unless the spec says more) above the horizontal.
     Out-of-range actions are clipped; NaN or infinite actions raise ``ValueError``. With a
     rate limit, the pitch moves at most ``max_pitch_rate`` rad/s from the last command.
     """
@@ -66,6 +67,7 @@ class ActionMap:
     yaw_action: bool
     max_yaw_offset_rad: float
     relative_to_air: bool = False
+    pitch_limit_rad: float = 0.5 * math.pi
 
     @classmethod
     def from_spec(cls, spec: EnvSpec) -> ActionMap:
@@ -77,6 +79,7 @@ class ActionMap:
             spec.yaw_action,
             math.radians(spec.max_yaw_offset_deg),
             spec.pitch_reference == "air_velocity",
+            math.radians(spec.pitch_limit_deg),
         )
 
     @property
@@ -95,7 +98,7 @@ class ActionMap:
         half = 0.5 * (self.pitch_max_rad - self.pitch_min_rad)
         pitch = reference_rad + self.pitch_min_rad + (command + 1.0) * half
         if self.relative_to_air:
-            return np.clip(pitch, -0.5 * math.pi, 0.5 * math.pi)
+            return np.clip(pitch, -self.pitch_limit_rad, self.pitch_limit_rad)
         return pitch
 
     def command(self, pitch: Any, reference_rad: Any = 0.0) -> Any:

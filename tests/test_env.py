@@ -418,6 +418,40 @@ def test_air_relative_pitch_action_is_an_angle_of_attack_command():
     env.close()
 
 
+@pytest.mark.parametrize("limit_deg", [90.0, 180.0])
+def test_positive_angle_of_attack_at_the_vertical_leans_back_only_past_the_pitch_limit(
+    limit_deg,
+):
+    """env.pitch_limit_deg: at the end of the vertical rise (gamma_air ~ 90 deg) alpha =
+    +10 deg commands pitch 100 deg, clipped to 90 by default (the dead zone: no effect) and
+    kept with a 180 deg limit, where the flight leans back, away from its heading."""
+    overrides = (
+        'env.pitch_reference="air_velocity"',
+        "env.pitch_min_deg=-30.0",
+        "env.pitch_max_deg=30.0",
+        f"env.pitch_limit_deg={limit_deg}",
+    )
+    env = gym.make(ENV_ID, overrides=overrides)
+    env.reset(seed=0)
+    task = env.unwrapped.task
+    while task.flight.rising:
+        env.step(np.zeros(1, dtype=np.float32))
+    back = np.array([1.0 / 3.0], dtype=np.float32)  # alpha = +10 deg
+    gamma = float(task.flight.air_flight_path_angle())
+    env.step(back)
+    assert task.last_pitch == pytest.approx(
+        min(gamma + math.radians(10.0), math.radians(limit_deg))
+    )
+    for _ in range(20):
+        env.step(back)
+    gamma = float(task.flight.air_flight_path_angle())
+    if limit_deg == 90.0:
+        assert gamma > math.radians(89.0)  # still vertical: the action did nothing
+    else:
+        assert gamma < math.radians(89.0) and task.last_pitch > math.pi / 2  # leaning back
+    env.close()
+
+
 def test_near_orbit_mass_credit_scales_the_mass_term(programme_episode):
     """mass_credit = "near_orbit": the mass term times exp(-mean linear error ratio)."""
     env = gym.make(ENV_ID, overrides=(*UNIT_REWARD, 'reward.mass_credit="near_orbit"'))
