@@ -20,6 +20,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--dispersions", action="store_true",
                           help="draw the experiment's dispersions in those episodes")
     evaluate.add_argument("--laws", nargs="+", metavar="LAW", help="fly only these laws")
+    evaluate.add_argument("--model", choices=("final", "best"), default="final",
+                          help="the run's final model, or best/ (training.eval_every_steps)")
     evaluate.add_argument("--out", help="report folder (default: the run folder; for "
                           "--pretrained, out/evaluate/NAME)")
     evaluate.add_argument("--json", action="store_true", help="print one JSON object")
@@ -38,6 +40,7 @@ def pretrained_dir(name: str) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .best_model import BEST
     from .evaluate import evaluate_laws, reference_optimum
     from .laws import guidance_laws
     from .report import write_report
@@ -52,8 +55,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else (
         run_dir if args.run_dir else Path("out/evaluate") / args.pretrained
     )
+    model_dir = run_dir / BEST if args.model == "best" else run_dir
+    if not (model_dir / "model.zip").is_file():
+        raise SystemExit(f"ascentgym evaluate: no model.zip in {model_dir}")
     reference = reference_optimum(spec)
-    laws = guidance_laws(spec, reference, run_dir)
+    laws = guidance_laws(spec, reference, model_dir)
     if args.laws:
         unknown = sorted(set(args.laws) - set(laws))
         if unknown:
@@ -77,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "experiment": spec.name,
         "run": str(run_dir),
+        "model": args.model,
         "optimum_final_mass_kg": reference.final_mass_kg,
         "laws": figures,
         "report": str(report),

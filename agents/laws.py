@@ -28,12 +28,13 @@ def tuned_programme(spec: ExperimentSpec, programme: GuidancePolicy) -> Guidance
 
 
 def guidance_laws(
-    spec: ExperimentSpec, reference: Reference, run_dir: Path | None
+    spec: ExperimentSpec, reference: Reference, model_dir: Path | None
 ) -> dict[str, Callable[[], GuidancePolicy]]:
-    """Law key -> factory; ``ppo`` only with a run folder, the optimum only with CasADi."""
+    """Law key -> factory; ``ppo`` only with a folder holding a model (a run folder or its
+    ``best/``), the optimum's laws only when the reference has an open-loop replay."""
     laws: dict[str, Callable[[], GuidancePolicy]] = {}
-    if run_dir is not None:
-        laws["ppo"] = lambda: PPOGuidance.load(run_dir)
+    if model_dir is not None:
+        laws["ppo"] = lambda: PPOGuidance.load(model_dir)
     if reference.open_loop is not None:
         laws["optimal_open_loop"] = lambda: reference.open_loop
         laws["optimal_closed_loop"] = lambda: ClosedLoopOptimum(initial=reference.optimum)

@@ -217,6 +217,8 @@ def test_evaluate_rejects_unknown_laws_and_missing_runs(tiny_run, tmp_path):
         main(["evaluate", str(run_dir), "--laws", "no_such_law"])
     with pytest.raises(SystemExit, match="no pretrained policy"):
         main(["evaluate", "--pretrained", "no_such_policy"])
+    with pytest.raises(SystemExit, match=r"no model\.zip in .*best"):
+        main(["evaluate", str(run_dir), "--model", "best"])  # the tiny run has no best
 
 
 def test_compare_puts_runs_side_by_side(tiny_run, tmp_path, capsys):
