@@ -7,7 +7,8 @@ of ``evaluations.csv``; a flight inside the mission's tolerances that keeps more
 than every earlier one is saved as ``best/`` (model, statistics, ``figures.json``).
 
 The evaluation env is its own (seed 0, no dispersions), so training draws the same random
-numbers with or without it.
+numbers with or without it. A resumed run drops the rows after its checkpoint but keeps a
+``best/`` saved after it: that model was flown and judged like any other.
 """
 
 from __future__ import annotations
