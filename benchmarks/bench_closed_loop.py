@@ -20,8 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import time
 
 import ascentgym.envs  # noqa: F401  (registers the envs)
@@ -31,6 +29,7 @@ from ascentgym.baselines.closed_loop import ClosedLoopOptimum, make_plan
 from ascentgym.baselines.open_loop import OpenLoopOptimum
 from ascentgym.baselines.optimum import solve_optimum
 from ascentgym.baselines.policy import fly
+from machine import describe, machine_info
 from tqdm import tqdm
 
 
@@ -56,16 +55,6 @@ def _quantiles(values: list[float]) -> str:
     a = np.asarray(values, dtype=float)
     p50, p90, p95 = np.percentile(a, [50, 90, 95])
     return f"{p50:.3f} / {p90:.3f} / {p95:.3f} / {a.max():.3f}"
-
-
-def _machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as handle:
-            cpu = next(line.split(":", 1)[1].strip() for line in handle if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
 def main() -> None:
@@ -129,8 +118,7 @@ def run(args: argparse.Namespace) -> dict:
         episodes.append({"seed": seed, "open_loop": open_figures, "closed_loop": closed_figures})
     return {
         "args": vars(args),
-        "machine": _machine(),
-        "load_average": os.getloadavg()[0],
+        "machine": machine_info(),
         "cold_solve_s": cold_s,
         "optimum_final_mass_kg": optimum.final_mass_kg,
         "episodes": episodes,
@@ -191,7 +179,7 @@ def summarise(results: dict) -> str:
     lines += [
         "",
         f"closed-loop episode wall time, s: {_quantiles(episode_walls)}",
-        f"machine: {results['machine']}; load average {results['load_average']:.1f}",
+        describe(results["machine"]),
     ]
     return "\n".join(lines)
 

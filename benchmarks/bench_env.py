@@ -34,8 +34,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import statistics
 import sys
 import time
@@ -45,6 +43,7 @@ from typing import Any
 import ascentgym.envs  # noqa: F401  (registers ascentgym/Ascent-v0)
 import gymnasium as gym
 import numpy as np
+from machine import describe, machine_info
 
 ENV_ID = "ascentgym/Ascent-v0"
 #: The workloads below are defined for a pitch measured from the local horizontal over
@@ -57,36 +56,6 @@ HORIZONTAL = (
 SINGLE_TARGET_STEPS_S = 5000.0
 RATIO_TARGET = 20.0
 RANDOM_TABLE = 64  # distinct random actions (or action batches) cycled through
-
-
-# --------------------------------------------------------------------------- machine
-def cpu_model() -> str:
-    """CPU model name from /proc/cpuinfo (Linux), else what ``platform`` knows."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as handle:
-            for line in handle:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine() or "unknown"
-
-
-def machine_info() -> dict[str, Any]:
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        usable = os.cpu_count()
-    return {
-        "cpu": cpu_model(),
-        "logical_cores": os.cpu_count(),
-        "usable_cores": usable,
-        "python": platform.python_version(),
-        "python_implementation": platform.python_implementation(),
-        "numpy": np.__version__,
-        "gymnasium": gym.__version__,
-        "platform": platform.platform(),
-    }
 
 
 # --------------------------------------------------------------------------- single env
@@ -236,9 +205,7 @@ def report(machine: dict[str, Any], single: dict, batched: dict, config: dict) -
         f"single: {single['us_per_step']:.1f} us/step, "
         f"{single['mean_episode_steps']:.0f} steps/episode (reset included); "
         f"batched: {batched['ms_per_vector_step']:.2f} ms per vector step",
-        f"machine: {machine['cpu']}, {machine['logical_cores']} logical cores "
-        f"({machine['usable_cores']} usable), Python {machine['python']}, "
-        f"numpy {machine['numpy']}, gymnasium {machine['gymnasium']}",
+        f"{describe(machine)}, gymnasium {gym.__version__}",
     ]
     return "\n".join(out)
 
@@ -284,7 +251,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     t_start = time.perf_counter()
-    machine = machine_info()
+    machine = {**machine_info(), "gymnasium": gym.__version__}
     single = bench_single(args)
     batched = bench_batched(args)
     config = {

@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
 import time
 
@@ -29,6 +27,7 @@ from ascentgym.baselines.indirect_ascent import resolve, solve_elements_max_mass
 from ascentgym.envs.config import load_experiment
 from ascentgym.envs.physics.scenario import build_scenario
 from ascentgym.experiments import EXPERIMENTS_DIR
+from machine import describe, machine_info
 
 #: Dispersion of the warm re-solves' start: position (m) and velocity (m/s) offsets.
 _POSITION_OFFSET_M = 50.0
@@ -101,8 +100,7 @@ def main() -> None:
         warm_timings.append(timing)
         result = f"m_f = {warm.final_mass_kg:.3f} kg, {len(warm.newton.history) - 1} Newton steps"
         row("imaging 500 km", f"indirect warm ({label})", timing, result)
-    machine = f"{platform.processor() or platform.machine()}, Python {platform.python_version()}"
-    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    machine = machine_info()
     print(f"{'case':<16} {'method':<28} {'wall s':>8} {'cpu s':>8}  result")
     for case, method, wall, cpu, result in rows:
         print(f"{case:<16} {method:<28} {wall:>8.3f} {cpu:>8.3f}  {result}")
@@ -113,11 +111,11 @@ def main() -> None:
     }
     for name, ratio in ratios.items():
         print(f"imaging 500 km   {name:<36} {ratio:>6.1f}x (wall clock)")
-    print(f"machine: {machine}, {os.cpu_count()} cores, load average {load}")
+    print(describe(machine))
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(
-                {"rows": rows, "ratios": ratios, "machine": machine, "load": load},
+                {"rows": rows, "ratios": ratios, "machine": machine},
                 handle,
                 indent=2,
             )

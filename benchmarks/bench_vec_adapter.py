@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from pathlib import Path
 
@@ -24,6 +22,7 @@ import ascentgym.envs  # noqa: F401  (registers ascentgym/Ascent-v0)
 import gymnasium as gym
 import numpy as np
 from ascentgym.agents.vec_adapter import AscentSB3VecEnv
+from machine import describe
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 
@@ -67,7 +66,7 @@ def main() -> None:
         kind: env_steps_per_s(kind, args.num_envs, args.steps, args.seed)
         for kind in ("adapter", "dummy", "subproc")
     }
-    print(f"machine: {platform.platform()}, {os.cpu_count()} cores; N = {args.num_envs}")
+    print(f"{describe()}; N = {args.num_envs}")
     print("| VecEnv | env-steps/s | adapter speed-up |")
     print("|---|---|---|")
     for kind, rate in rates.items():
