@@ -161,7 +161,6 @@ class Model:
             life.mass_kg, life.area_m2, life.drag_coefficient
         )
         self.decay_options = {"reentry_altitude_m": life.reentry_altitude_km * 1e3}
-        self._lifetimes: dict[float, float] = {}
         self.site_latitude_rad = abs(math.radians(spec.launch_site.latitude_deg))
         self.low_m = spec.search.altitude_min_km * 1e3
         self.high_m = spec.search.altitude_max_km * 1e3
@@ -229,11 +228,7 @@ class Model:
 
     # -- lifetime
     def lifetime_s(self, h: float) -> float:
-        """Orbital lifetime from altitude ``h`` (m), s; each altitude's decay is integrated
-        once per model (an analysis asks for the same altitudes several times)."""
-        if h not in self._lifetimes:
-            self._lifetimes[h] = lifetime.lifetime_s(h, self.ballistic, **self.decay_options)
-        return self._lifetimes[h]
+        return lifetime.lifetime_s(h, self.ballistic, **self.decay_options)
 
     def lifetime_curve_s(self, h: np.ndarray) -> np.ndarray:
         return lifetime.lifetime_curve_s(h, self.ballistic, **self.decay_options)
