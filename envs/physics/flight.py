@@ -47,6 +47,8 @@ _SECANT_ITERATIONS = 3
 _EVENT_TOLERANCE = 1e-9
 #: Batches with at most this many flights at an event locate them one by one with floats.
 _ROW_BY_ROW = 16
+#: Upper bound of an ascent's sink rate, m/s (above orbital speed), for :meth:`Flight._dive_limit`.
+_MAX_SINK_MPS = 10_000.0
 
 
 @dataclass(frozen=True)
@@ -446,12 +448,21 @@ class Flight:
     def _dive_limit(self) -> Any:
         """Longest sub-step (s) a descending flight may take: it sinks at most to half the
         atmosphere model's floor (ALTITUDE_MIN_M) before the impact is located, so no
-        integrator stage is evaluated outside the model (inf when climbing)."""
+        integrator stage is evaluated outside the model (inf when climbing or high up).
+
+        The altitude comes from the event values :meth:`_substep` needs anyway (kept for
+        it); the sink rate is computed only when a flight is low enough to reach the floor
+        within a sub-step at any speed below :data:`_MAX_SINK_MPS`."""
         ops = self.ops
+        cached_state, values = self._event_values
+        if cached_state is not self.y:
+            values = self.state_event_values(self.y, ops)
+            self._event_values = (self.y, values)
+        depth = -1e3 * values[GROUND] - 0.5 * ALTITUDE_MIN_M
+        if not ops.any(depth < _MAX_SINK_MPS * self.max_substep_s):
+            return math.inf
         x, y, z, vx, vy, vz = components(self.y, 6)
-        radius = ops.sqrt(x * x + y * y + z * z)
-        sinking = -(x * vx + y * vy + z * vz) / radius
-        depth = self.scenario.body.altitude(x, y, z, ops) - 0.5 * ALTITUDE_MIN_M
+        sinking = -(x * vx + y * vy + z * vz) / ops.sqrt(x * x + y * y + z * z)
         return ops.where(
             sinking > 1.0, ops.maximum(depth, 1.0) / ops.maximum(sinking, 1.0), math.inf
         )
