@@ -58,6 +58,7 @@ class BestModelCallback(BaseCallback):
         self.run_dir = run_dir
         self.every_steps = every_steps
         self._last = 0
+        self._env: Any = None  # the evaluation env, built on first use
 
     def _on_training_start(self) -> None:
         self._last = self.num_timesteps
@@ -78,10 +79,11 @@ class BestModelCallback(BaseCallback):
         from .ppo_policy import PPOGuidance
         from .train import save_checkpoint
 
-        env = self.model.get_env()
-        normalizer = env if isinstance(env, VecNormalize) else None
-        policy = PPOGuidance(self.model, normalizer)
-        record = fly(make_env(self.spec), policy, seed=0)
+        if self._env is None:
+            self._env = make_env(self.spec)
+        training = self.model.get_env()
+        normalizer = training if isinstance(training, VecNormalize) else None
+        record = fly(self._env, PPOGuidance(self.model, normalizer), seed=0)
         figures = flight_figures(record.info, reference_optimum(self.spec))
         figures["timesteps"] = self.num_timesteps
         append_evaluation(self.run_dir, figures)

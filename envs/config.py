@@ -33,7 +33,7 @@ class EnvSpec:
     integrator: Literal["rk4", "rk_gill"] = "rk4"
     #: What the pitch action is measured from: the local horizontal, or the air-relative
     #: velocity (the action is then an angle-of-attack command, pitch = gamma_air + alpha,
-    #: clipped to +-90 deg above the horizontal).
+    #: clipped to +-pitch_limit_deg above the horizontal).
     pitch_reference: Literal["horizontal", "air_velocity"] = "horizontal"
     #: With ``air_velocity``: the pitch is clipped to +-this above the horizontal. Above
     #: 90 the vehicle may lean back past the vertical, so that at the end of the vertical
