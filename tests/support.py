@@ -48,3 +48,16 @@ def central_differences(function, x, relative_step: float = 1e-6):
         down[k] -= step
         columns.append((np.asarray(function(up)) - np.asarray(function(down))) / (2.0 * step))
     return np.column_stack(columns)
+
+
+def converged_direct_optimum(scenario):
+    """The direct (CasADi) optimum of ``scenario``; skips without CasADi, and fails with
+    the solver's message if IPOPT did not converge."""
+    import pytest
+
+    pytest.importorskip("casadi")
+    from ascentgym.baselines.optimum import solve_optimum
+
+    solution = solve_optimum(scenario, "direct")
+    assert solution.converged, solution.message
+    return solution

@@ -33,6 +33,7 @@ from ascentgym.envs.physics.scenario import build_scenario
 from ascentgym.envs.physics.vehicle import build_vehicle
 from ascentgym.experiments import EXPERIMENTS_DIR
 from gymnasium.utils.env_checker import check_env
+from support import converged_direct_optimum
 
 EXPERIMENT = EXPERIMENTS_DIR / "air_launch_pegasus.toml"
 G0 = 9.80665  # m/s^2
@@ -99,12 +100,7 @@ def test_air_launch_env_checks_and_starts_at_the_release(spec):
 
 @pytest.fixture(scope="module")
 def optimum(scenario):
-    pytest.importorskip("casadi")
-    from ascentgym.baselines.optimum import solve_optimum
-
-    solution = solve_optimum(scenario, "direct")
-    assert solution.converged, solution.message
-    return solution
+    return converged_direct_optimum(scenario)
 
 
 def test_optimum_injects_within_the_mission_tolerances(scenario, optimum):

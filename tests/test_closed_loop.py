@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from ascentgym.baselines.closed_loop import ClosedLoopOptimum, make_plan, predicted_vehicle
 from ascentgym.baselines.open_loop import OpenLoopOptimum
-from ascentgym.baselines.optimum import solve_optimum
 from ascentgym.baselines.policy import fly
 from ascentgym.envs.physics.flight import Steering
+from support import converged_direct_optimum
 
 pytest.importorskip("casadi")
 
@@ -34,8 +34,7 @@ def orbit_error_m(info: dict) -> float:
 def optimum():
     env = gym.make("ascentgym/Ascent-v0")
     scenario = env.unwrapped.task.scenario
-    solution = solve_optimum(scenario, "direct")
-    assert solution.converged
+    solution = converged_direct_optimum(scenario)
     plan = make_plan(scenario, solution)
     return solution, OpenLoopOptimum(plan.times_s, plan.pitch_rad)
 

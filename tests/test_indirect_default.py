@@ -26,6 +26,7 @@ from ascentgym.baselines.replay import replay_directions
 from ascentgym.envs.config import load_experiment
 from ascentgym.envs.physics.orbit import elements_from_state, perigee_apogee_altitudes
 from ascentgym.envs.physics.scenario import build_scenario
+from support import converged_direct_optimum
 
 TARGET_KM, TARGET_DEG = 500.0, 40.0
 
@@ -69,10 +70,7 @@ def indirect(scenario):
 
 @pytest.fixture(scope="module")
 def direct(scenario):
-    pytest.importorskip("casadi")
-    optimum = solve_optimum(scenario, "direct")
-    assert optimum.converged, optimum.message
-    return optimum
+    return converged_direct_optimum(scenario)
 
 
 def test_bootstrap_needs_no_guess_and_converges(indirect):
