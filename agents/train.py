@@ -6,7 +6,8 @@ A run lives in ``runs/<experiment>/<seed>-<utc time>/``::
     provenance.json      command line, overrides, git commit, package versions, machine
     checkpoint/          the latest model.zip, vecnormalize.pkl and state.json
     model.zip            the final model (and vecnormalize.pkl beside it)
-    learning_curve.csv   one row per rollout: steps, episodes, mean return, success rate
+    learning_curve.csv   one row per rollout: steps, episodes, mean return, success rate,
+                         final mass and how the episodes ended (cutoff, crash, envelope)
     tensorboard/         SB3's TensorBoard logs
     metrics.json         training time, env-steps/s and the deterministic evaluation
     evaluations.csv      with ``training.eval_every_steps``: the nominal flight every N steps
@@ -48,7 +49,18 @@ CHECKPOINT = "checkpoint"
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
 CURVE_FILE = "learning_curve.csv"
-CURVE_FIELDS = ("timesteps", "episodes", "mean_return", "success_rate", "mean_final_mass_kg")
+CURVE_FIELDS = (
+    "timesteps",
+    "episodes",
+    "mean_return",
+    "success_rate",
+    "mean_final_mass_kg",
+    # How the rollout's episodes ended (fractions): at the target energy, on the ground,
+    # or with the q or heat-flux limit exceeded at some point.
+    "cutoff_rate",
+    "crash_rate",
+    "envelope_violation_rate",
+)
 
 
 def new_run_dir(spec: ExperimentSpec, root: Path) -> Path:
@@ -160,10 +172,15 @@ class RunCallback(BaseCallback):
             "mean_return": float(np.mean([e["r"] for e in buffer])) if buffer else math.nan,
             "success_rate": _mean(e["is_success"] for e in episodes),
             "mean_final_mass_kg": _mean(e["final_mass_kg"] for e in episodes),
+            "cutoff_rate": _mean(e["cut_off"] for e in episodes),
+            "crash_rate": _mean(e["crashed"] for e in episodes),
+            "envelope_violation_rate": _mean(e["envelope_violated"] for e in episodes),
         }
         append_curve(self.run_dir, row)
         self.logger.record("rollout/success_rate_mission_tolerance", row["success_rate"])
         self.logger.record("rollout/final_mass_kg", row["mean_final_mass_kg"])
+        for name in ("cutoff_rate", "crash_rate", "envelope_violation_rate"):
+            self.logger.record(f"rollout/{name}", row[name])
 
 
 def _mean(values: Any) -> float:
@@ -174,8 +191,12 @@ def _mean(values: Any) -> float:
 def append_curve(run_dir: Path, row: dict[str, Any]) -> None:
     path = run_dir / CURVE_FILE
     new = not path.exists()
+    fields = CURVE_FIELDS
+    if not new:  # a run resumed from an older version keeps its file's columns
+        with path.open(newline="") as handle:
+            fields = tuple(next(csv.reader(handle), CURVE_FIELDS))
     with path.open("a", newline="") as handle:
-        writer = csv.DictWriter(handle, CURVE_FIELDS)
+        writer = csv.DictWriter(handle, fields, extrasaction="ignore")
         if new:
             writer.writeheader()
         writer.writerow(row)

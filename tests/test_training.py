@@ -256,3 +256,59 @@ def test_gsde_settings_reach_the_ppo_model(tmp_path):
     assert not make_model(_tiny(), env, tmp_path).use_sde
     with pytest.raises(ConfigError, match="sde_sample_freq: must be at least -1"):
         load_experiment(None, ["ppo.sde_sample_freq=-2"])
+
+
+def test_learning_curve_counts_how_the_episodes_ended(tmp_path):
+    from types import SimpleNamespace
+
+    from ascentgym.agents.train import RunCallback
+    from stable_baselines3.common.logger import configure
+
+    def ended(cut_off: bool, crashed: bool, violated: bool) -> dict:
+        return {
+            "is_success": cut_off and not violated,
+            "final_mass_kg": 400.0,
+            "cut_off": cut_off,
+            "crashed": crashed,
+            "envelope_violated": violated,
+        }
+
+    callback = RunCallback(_tiny(), tmp_path)
+    callback.model = SimpleNamespace(ep_info_buffer=[{"r": 1.0}], logger=configure(None, []))
+    callback.num_timesteps = 128
+    infos = [ended(True, False, False), ended(True, False, True), ended(False, True, True), {}]
+    callback.update_locals({"infos": infos, "dones": [True, True, True, False]})
+    callback._on_step()
+    callback._on_rollout_end()
+    (row,) = read_curve(tmp_path)
+    assert row["episodes"] == 3
+    assert row["cutoff_rate"] == pytest.approx(2 / 3)
+    assert row["crash_rate"] == pytest.approx(1 / 3)
+    assert row["envelope_violation_rate"] == pytest.approx(2 / 3)
+    assert row["success_rate"] == pytest.approx(1 / 3)
+
+
+def test_a_curve_from_an_older_run_keeps_its_columns_on_resume(tmp_path):
+    from ascentgym.agents.train import CURVE_FILE, append_curve
+
+    old = "timesteps,episodes,mean_return,success_rate,mean_final_mass_kg\n128,2,1.0,0.5,400.0\n"
+    (tmp_path / CURVE_FILE).write_text(old)
+    append_curve(
+        tmp_path,
+        {
+            "timesteps": 256,
+            "episodes": 1,
+            "mean_return": 2.0,
+            "success_rate": 1.0,
+            "mean_final_mass_kg": 410.0,
+            "crash_rate": 0.0,
+        },
+    )
+    assert [row["timesteps"] for row in read_curve(tmp_path)] == [128.0, 256.0]
+    assert read_curve(tmp_path)[1] == {
+        "timesteps": 256.0,
+        "episodes": 1.0,
+        "mean_return": 2.0,
+        "success_rate": 1.0,
+        "mean_final_mass_kg": 410.0,
+    }
