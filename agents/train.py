@@ -55,6 +55,7 @@ CURVE_FIELDS = (
     "mean_return",
     "success_rate",
     "mean_final_mass_kg",
+    "tolerance_scale",
     # How the rollout's episodes ended (fractions): at the target energy, on the ground,
     # or with the q or heat-flux limit exceeded at some point.
     "cutoff_rate",
@@ -138,11 +139,13 @@ def _linear(rate: float, progress_remaining: float) -> float:
 class RunCallback(BaseCallback):
     """Curriculum, learning curve and checkpoints of a run (at rollout boundaries)."""
 
-    def __init__(self, spec: ExperimentSpec, run_dir: Path) -> None:
+    def __init__(self, spec: ExperimentSpec, run_dir: Path, scale: float | None = None) -> None:
+        """``scale``: the curriculum's widening to start from (a resumed run's)."""
         super().__init__()
         self.spec = spec
         self.run_dir = run_dir
         self.total = spec.ppo.n_timesteps
+        self.scale = spec.training.curriculum_start_scale if scale is None else scale
         self._episodes: list[dict[str, float]] = []
         self._last_saved = 0
 
@@ -150,12 +153,13 @@ class RunCallback(BaseCallback):
         self._last_saved = self.num_timesteps
 
     def _on_rollout_start(self) -> None:
+        if self.spec.training.curriculum == "schedule":
+            self.scale = tolerance_scale(self.spec, self.num_timesteps / self.total)
+        self.training_env.set_attr("tolerance_scale", self.scale)
+        self.logger.record("curriculum/tolerance_scale", self.scale)
         if self.num_timesteps - self._last_saved >= self.spec.training.checkpoint_every_steps:
             save_checkpoint(self.model, self.run_dir)
             self._last_saved = self.num_timesteps
-        scale = tolerance_scale(self.spec, self.num_timesteps / self.total)
-        self.training_env.set_attr("tolerance_scale", scale)
-        self.logger.record("curriculum/tolerance_scale", scale)
 
     def _on_step(self) -> bool:
         for info, done in zip(self.locals["infos"], self.locals["dones"], strict=True):
@@ -172,6 +176,7 @@ class RunCallback(BaseCallback):
             "mean_return": float(np.mean([e["r"] for e in buffer])) if buffer else math.nan,
             "success_rate": _mean(e["is_success"] for e in episodes),
             "mean_final_mass_kg": _mean(e["final_mass_kg"] for e in episodes),
+            "tolerance_scale": self.scale,
             "cutoff_rate": _mean(e["cut_off"] for e in episodes),
             "crash_rate": _mean(e["crashed"] for e in episodes),
             "envelope_violation_rate": _mean(e["envelope_violated"] for e in episodes),
@@ -181,6 +186,11 @@ class RunCallback(BaseCallback):
         self.logger.record("rollout/final_mass_kg", row["mean_final_mass_kg"])
         for name in ("cutoff_rate", "crash_rate", "envelope_violation_rate"):
             self.logger.record(f"rollout/{name}", row[name])
+        training = self.spec.training
+        if training.curriculum == "success" and episodes:
+            reached = _mean(e["is_success_widened"] for e in episodes)
+            if reached >= training.curriculum_success_rate:
+                self.scale = max(1.0, self.scale * training.curriculum_shrink)
 
 
 def _mean(values: Any) -> float:
@@ -239,8 +249,9 @@ def extend_run(run_dir: Path, spec: ExperimentSpec, total: int) -> ExperimentSpe
 
 
 def save_checkpoint(model: PPO, run_dir: Path, folder: str = CHECKPOINT) -> Path:
-    """Save model, normalisation statistics and step count; written to a temporary folder
-    first and renamed, so a kill during the save leaves the previous checkpoint whole."""
+    """Save model, normalisation statistics, step count and the curriculum's tolerance
+    scale; written to a temporary folder first and renamed, so a kill during the save
+    leaves the previous checkpoint whole."""
     target = run_dir / folder
     scratch = run_dir / f".{folder}.tmp"
     scratch.mkdir(parents=True, exist_ok=True)
@@ -248,7 +259,11 @@ def save_checkpoint(model: PPO, run_dir: Path, folder: str = CHECKPOINT) -> Path
     env = model.get_env()
     if isinstance(env, VecNormalize):
         env.save(str(scratch / NORMALIZE_FILE))
-    (scratch / "state.json").write_text(json.dumps({"num_timesteps": model.num_timesteps}))
+    state = {
+        "num_timesteps": model.num_timesteps,
+        "tolerance_scale": env.get_attr("tolerance_scale")[0],
+    }
+    (scratch / "state.json").write_text(json.dumps(state))
     if target.exists():
         old = run_dir / f".{folder}.old"
         target.rename(old)
@@ -290,15 +305,18 @@ def train(
         if isinstance(env, VecNormalize):
             env = VecNormalize.load(str(checkpoint / NORMALIZE_FILE), env.venv)
         model = PPO.load(checkpoint / MODEL_FILE, env=env, device="cpu")
-        done = int(json.loads((checkpoint / "state.json").read_text())["num_timesteps"])
+        state = json.loads((checkpoint / "state.json").read_text())
+        done = int(state["num_timesteps"])
+        scale = state.get("tolerance_scale")  # absent in checkpoints of older versions
         model.set_random_seed(spec.seed + done)
         for name in (CURVE_FILE, EVALUATIONS_FILE):
             _truncate_rows(run_dir / name, done)
     else:
         model = make_model(spec, env, run_dir / "tensorboard")
         done = 0
+        scale = None
         (run_dir / CURVE_FILE).unlink(missing_ok=True)
-    callbacks: list[BaseCallback] = [RunCallback(spec, run_dir)]
+    callbacks: list[BaseCallback] = [RunCallback(spec, run_dir, scale)]
     evaluator = None
     if spec.training.eval_every_steps:
         evaluator = BestModelCallback(spec, run_dir, spec.training.eval_every_steps)

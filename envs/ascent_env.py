@@ -95,7 +95,9 @@ class AscentEnv(gym.Env):
     ``elements`` (a, e, i, raan, argp, nu), ``perigee_altitude_m``,
     ``apogee_altitude_m``, ``inclination_rad``, their ``*_error_*`` to the target,
     ``final_mass_kg``, ``envelope_violated`` (a limit exceeded at any time) and
-    ``is_success`` (all errors inside the mission's tolerances, no crash, no violation).
+    ``is_success`` (all errors inside the mission's tolerances, no crash, no violation)
+    and ``is_success_widened`` (the same at the reward's tolerances, which a training
+    curriculum widens by ``tolerance_scale``).
 
     ## Arguments
     ``gymnasium.make("ascentgym/Ascent-v0", experiment=None, overrides=(), render_mode=None)``:

@@ -161,10 +161,13 @@ class PPOSpec:
 class TrainingSpec:
     """How a PPO run is driven: checkpoints, threads and the terminal-tolerance curriculum.
 
-    The curriculum widens the reward's orbit tolerances by a factor that falls
-    geometrically from ``curriculum_start_scale`` to 1 over the first
-    ``curriculum_fraction`` of the run; success is always judged at the mission's own
-    tolerances.
+    The curriculum widens the reward's orbit tolerances by a factor that starts at
+    ``curriculum_start_scale`` and falls to 1. With ``curriculum = "schedule"`` it falls
+    geometrically over the first ``curriculum_fraction`` of the run. With ``"success"``
+    (an automatic curriculum) it shrinks by ``curriculum_shrink`` after each rollout whose
+    finished episodes reach the widened tolerances at least ``curriculum_success_rate``
+    of the time, so the tolerances tighten only as fast as the policy follows. Success is
+    always judged at the mission's own tolerances.
     """
 
     checkpoint_every_steps: int = field(default=100_000, metadata=bounded(ge=1))
@@ -174,6 +177,9 @@ class TrainingSpec:
     torch_threads: int = field(default=1, metadata=bounded(ge=1, le=64))
     curriculum_start_scale: float = field(default=1.0, metadata=bounded(ge=1.0))
     curriculum_fraction: float = field(default=0.5, metadata=bounded(gt=0.0, le=1.0))
+    curriculum: Literal["schedule", "success"] = "schedule"
+    curriculum_success_rate: float = field(default=0.5, metadata=bounded(gt=0.0, le=1.0))
+    curriculum_shrink: float = field(default=0.95, metadata=bounded(gt=0.0, lt=1.0))
 
 
 @dataclass(frozen=True)

@@ -25,15 +25,17 @@ def orbit_errors(flight: Flight, orbit: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def within_tolerance(flight: Flight, errors: dict[str, Any]) -> Any:
-    """True where the orbit is inside the mission file's tolerances."""
+def within_tolerance(flight: Flight, errors: dict[str, Any], tolerance_scale: float = 1.0) -> Any:
+    """True where the orbit is inside the mission file's tolerances (times
+    ``tolerance_scale``, which a training curriculum sets > 1)."""
     s, ops = flight.scenario, flight.ops
     ok = ops.logical_and(
-        ops.fabs(errors["perigee_error_m"]) <= s.perigee_tolerance_m,
-        ops.fabs(errors["apogee_error_m"]) <= s.apogee_tolerance_m,
+        ops.fabs(errors["perigee_error_m"]) <= tolerance_scale * s.perigee_tolerance_m,
+        ops.fabs(errors["apogee_error_m"]) <= tolerance_scale * s.apogee_tolerance_m,
     )
     ok = ops.logical_and(
-        ok, ops.fabs(errors["inclination_error_rad"]) <= s.inclination_tolerance_rad
+        ok,
+        ops.fabs(errors["inclination_error_rad"]) <= tolerance_scale * s.inclination_tolerance_rad,
     )
     return ops.logical_and(ok, ops.logical_not(flight.crashed))
 

@@ -198,6 +198,7 @@ class AscentTask:
         batch), SI units and radians."""
         f = self.flight
         errors = orbit_errors(f, self.orbit)
+        intact = f.ops.logical_not(self.violated)
         return {
             **errors,
             "final_mass_kg": f.y[..., 6],
@@ -205,8 +206,10 @@ class AscentTask:
             "cut_off": f.cut_off,
             "crashed": f.crashed,
             "envelope_violated": self.violated,
-            "is_success": f.ops.logical_and(
-                within_tolerance(f, errors), f.ops.logical_not(self.violated)
+            "is_success": f.ops.logical_and(within_tolerance(f, errors), intact),
+            # The same at the reward's widened tolerances (a training curriculum's).
+            "is_success_widened": f.ops.logical_and(
+                within_tolerance(f, errors, self.tolerance_scale), intact
             ),
         }
 

@@ -25,6 +25,7 @@ FINAL_KEYS = frozenset(
         "inclination_error_rad",
         "final_mass_kg",
         "is_success",
+        "is_success_widened",
     }
 )
 

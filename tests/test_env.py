@@ -486,6 +486,24 @@ def test_mass_credit_scale_widens_only_the_credit_tolerances(programme_episode):
     env.close()
 
 
+def test_widened_success_uses_the_curriculum_tolerances(programme_episode):
+    """is_success_widened: the orbit inside tolerance_scale x the mission's tolerances
+    (the programme's orbit misses the mission's own by its worst error ratio)."""
+    info = programme_episode["info"][-1]
+    _, ratios = _reward_terms(info, cap=math.inf)
+    worst = max(ratios)
+    assert worst > 1.0 and not info["is_success"] and not info["is_success_widened"]
+    env = gym.make(ENV_ID, overrides=HORIZONTAL)
+    _episode(env, 0, lambda info, obs: _programme(info["time_s"]))
+    task = env.unwrapped.task
+    task.tolerance_scale = 0.99 * worst
+    assert not task.final_values()["is_success_widened"]
+    task.tolerance_scale = 1.01 * worst
+    values = task.final_values()
+    assert values["is_success_widened"] and not values["is_success"]
+    env.close()
+
+
 def test_penalized_envelope_flies_on_charges_the_excess_and_is_no_success():
     """reward.envelope = "penalize": a violation does not end the flight; each step pays
     envelope_weight x the relative excess of the step's peak q and heat flux over their

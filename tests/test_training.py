@@ -258,28 +258,39 @@ def test_gsde_settings_reach_the_ppo_model(tmp_path):
         load_experiment(None, ["ppo.sde_sample_freq=-2"])
 
 
-def test_learning_curve_counts_how_the_episodes_ended(tmp_path):
+def _ended(cut_off: bool, crashed: bool, violated: bool, widened: bool = False) -> dict:
+    """A finished episode's info, as the adapter passes it to the callbacks."""
+    return {
+        "is_success": cut_off and not violated,
+        "is_success_widened": widened,
+        "final_mass_kg": 400.0,
+        "cut_off": cut_off,
+        "crashed": crashed,
+        "envelope_violated": violated,
+    }
+
+
+def _rollout(callback, infos: list[dict]):
+    """Feed ``callback`` one rollout whose last step ends the episodes with an info."""
     from types import SimpleNamespace
 
-    from ascentgym.agents.train import RunCallback
     from stable_baselines3.common.logger import configure
 
-    def ended(cut_off: bool, crashed: bool, violated: bool) -> dict:
-        return {
-            "is_success": cut_off and not violated,
-            "final_mass_kg": 400.0,
-            "cut_off": cut_off,
-            "crashed": crashed,
-            "envelope_violated": violated,
-        }
-
-    callback = RunCallback(_tiny(), tmp_path)
     callback.model = SimpleNamespace(ep_info_buffer=[{"r": 1.0}], logger=configure(None, []))
-    callback.num_timesteps = 128
-    infos = [ended(True, False, False), ended(True, False, True), ended(False, True, True), {}]
-    callback.update_locals({"infos": infos, "dones": [True, True, True, False]})
+    callback.num_timesteps += 128
+    callback.update_locals({"infos": infos, "dones": [bool(info) for info in infos]})
     callback._on_step()
     callback._on_rollout_end()
+    return callback
+
+
+def test_learning_curve_counts_how_the_episodes_ended(tmp_path):
+    from ascentgym.agents.train import RunCallback
+
+    _rollout(
+        RunCallback(_tiny(), tmp_path),
+        [_ended(True, False, False), _ended(True, False, True), _ended(False, True, True), {}],
+    )
     (row,) = read_curve(tmp_path)
     assert row["episodes"] == 3
     assert row["cutoff_rate"] == pytest.approx(2 / 3)
@@ -312,3 +323,41 @@ def test_a_curve_from_an_older_run_keeps_its_columns_on_resume(tmp_path):
         "success_rate": 1.0,
         "mean_final_mass_kg": 410.0,
     }
+
+
+def test_success_curriculum_tightens_only_after_rollouts_that_reach_the_widened_orbit(tmp_path):
+    from ascentgym.agents.train import RunCallback
+
+    spec = _tiny(
+        'training.curriculum="success"',
+        "training.curriculum_start_scale=1.2",
+        "training.curriculum_success_rate=0.5",
+        "training.curriculum_shrink=0.9",
+    )
+    callback = RunCallback(spec, tmp_path)
+    hit, miss = _ended(True, False, False, widened=True), _ended(True, False, False)
+    _rollout(callback, [hit, miss, miss])  # 1/3 < 0.5: no change
+    assert callback.scale == pytest.approx(1.2)
+    _rollout(callback, [hit, miss])  # 1/2: shrinks
+    assert callback.scale == pytest.approx(1.08)
+    _rollout(callback, [{}])  # no finished episode: no change
+    assert callback.scale == pytest.approx(1.08)
+    _rollout(callback, [hit])  # never below the mission's own tolerances
+    assert callback.scale == 1.0
+    scales = [row["tolerance_scale"] for row in read_curve(tmp_path)]
+    assert scales == pytest.approx([1.2, 1.2, 1.08, 1.08])
+
+
+def test_a_resumed_run_continues_from_its_saved_curriculum_scale(tmp_path):
+    """The checkpoint holds the curriculum's scale; a resumed success-curriculum run
+    starts from it (a tiny run finishes no episode, so the scale stays where it was)."""
+    spec = _tiny('training.curriculum="success"', "training.curriculum_start_scale=4.0")
+    run_dir, _ = train(spec, runs_root=tmp_path, progress_bar=False)
+    state_file = run_dir / CHECKPOINT / "state.json"
+    state = json.loads(state_file.read_text())
+    assert state["tolerance_scale"] == 4.0
+    state_file.write_text(json.dumps({**state, "tolerance_scale": 2.5}))
+    train(spec, resume=run_dir, progress_bar=False, extend_to=640)
+    curve = read_curve(run_dir)
+    assert [row["tolerance_scale"] for row in curve] == [4.0, 4.0, 4.0, 4.0, 2.5]
+    assert json.loads(state_file.read_text())["tolerance_scale"] == 2.5
