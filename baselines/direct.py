@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from ascentgym.envs.physics.backend import SCALAR
@@ -28,6 +28,7 @@ from ascentgym.envs.physics.flight import Flight, Steering
 from ascentgym.envs.physics.integrators import rk4_step
 from ascentgym.envs.physics.scenario import Scenario
 
+from .budget import flight_history_and_budget
 from .casadi_ops import CASADI, ca, symbolic_scenario
 from .indirect import NotConvergedError
 from .phases import burning_params, optimisation_start, timeline_phases
@@ -136,7 +137,9 @@ def solve_direct(
     A coarse mesh (10 intervals per phase) is solved first from a flown guess, with
     ``guess_pitch(t)`` (rad above the horizontal; default a pitch falling linearly from
     vertical to horizontal over the flight); its solution, resampled, starts the requested
-    mesh (mesh refinement, as in Betts 2010, ch. 4.7).
+    mesh (mesh refinement, as in Betts 2010, ch. 4.7). The coarse mesh is solved without
+    the dynamic-pressure limit first; where that solution breaks the limit, it is solved
+    again with the limit, from there (continuation).
 
     Raises :class:`~ascentgym.baselines.indirect.NotConvergedError` with IPOPT's status and
     constraint violation when it does not converge.
@@ -149,14 +152,41 @@ def solve_direct(
         guess_pitch = linear_pitch_programme(
             start_s, last.start_s + _LAST_PHASE_GUESS * last.duration_s
         )
+    # Continuation in the q limit: a flown guess far from the optimum breaks a binding
+    # limit by far, and IPOPT then reports the problem infeasible. So the coarse mesh is
+    # solved without the limit first, and again with it from there if its peak is above.
+    unlimited = replace(scenario, max_dynamic_pressure_pa=math.inf)
     solution = solve_direct_from_state(
-        scenario, y0, phases, coarse, guess_pitch, max_iterations=max_iterations
+        unlimited, y0, phases, coarse, guess_pitch, max_iterations=max_iterations
     )
+    if peak_dynamic_pressure_pa(scenario, solution) > scenario.max_dynamic_pressure_pa:
+        solution = _refined(scenario, phases, y0, solution, coarse, coarse, max_iterations)
     if intervals_per_phase == coarse:
         return solution
-    guess = _resampled(solution, phases, coarse, intervals_per_phase)
-    last_guess = solution.final_time_s - last.start_s
-    return _collocate(scenario, phases, y0, intervals_per_phase, guess, last_guess, max_iterations)
+    return _refined(scenario, phases, y0, solution, coarse, intervals_per_phase, max_iterations)
+
+
+def _refined(
+    scenario: Scenario,
+    phases: list,
+    y0: np.ndarray,
+    solution: DirectSolution,
+    coarse: int,
+    n: int,
+    max_iterations: int,
+) -> DirectSolution:
+    """The NLP on ``n`` intervals per phase, started from a solution on ``coarse``."""
+    guess = _resampled(solution, phases, coarse, n)
+    last_guess = solution.final_time_s - phases[-1].start_s
+    return _collocate(scenario, phases, y0, n, guess, last_guess, max_iterations)
+
+
+def peak_dynamic_pressure_pa(scenario: Scenario, solution: DirectSolution) -> float:
+    """Highest dynamic pressure at the solution's nodes and mid-points, Pa."""
+    history, _ = flight_history_and_budget(
+        scenario, solution.times_s, solution.states, solution.directions
+    )
+    return float(np.max(history.dynamic_pressure_pa))
 
 
 def solve_direct_from_state(
@@ -259,6 +289,7 @@ def _collocate(
         "altitude_km", [x_sym], [symbolic.body.altitude(x_sym[0], x_sym[1], x_sym[2], CASADI) / 1e3]
     )
     q_ratio = _dynamic_pressure_ratio(symbolic, burning_params(vehicle, ()), scenario)
+    limited = math.isfinite(scenario.max_dynamic_pressure_pa)
     opti = ca.Opti()
     last_duration = opti.variable()
     target = terminal_target(scenario)
@@ -296,8 +327,9 @@ def _collocate(
             # under the mission's dynamic-pressure limit
             opti.subject_to(altitude_km(xs[:, k + 1] * scale) >= 0.0)
             opti.subject_to(altitude_km(xm[:, k] * scale) >= 0.0)
-            opti.subject_to(q_ratio(xs[:, k + 1] * scale) <= 1.0)
-            opti.subject_to(q_ratio(xm[:, k] * scale) <= 1.0)
+            if limited:
+                opti.subject_to(q_ratio(xs[:, k + 1] * scale) <= 1.0)
+                opti.subject_to(q_ratio(xm[:, k] * scale) <= 1.0)
         for k in range(n):
             t_k = phase.start_s + k * duration / n
             t_mid = t_k + 0.5 * duration / n
