@@ -165,6 +165,25 @@ def evaluate_laws(
     }
 
 
+def mass_to_go_figures(
+    reference: Reference, record: FlightRecord, every_s: float
+) -> list[dict[str, Any]]:
+    """m*(t), the optimal final mass from the nominal flight's state every ``every_s``
+    seconds (:mod:`ascentgym.baselines.mass_to_go`; needs CasADi)."""
+    from ascentgym.baselines.mass_to_go import optimal_mass_to_go
+
+    times = np.arange(0.0, float(record.times[-1]), every_s).tolist()
+    return [
+        {
+            "time_s": m.time_s,
+            "optimal_final_mass_kg": m.final_mass_kg,
+            "converged": m.converged,
+            "message": m.message,
+        }
+        for m in optimal_mass_to_go(reference.scenario, record, times)
+    ]
+
+
 def evaluate_policy_nominal(run_dir: Path, spec: ExperimentSpec) -> dict[str, Any]:
     """The run's PPO policy on the nominal mission (for ``metrics.json``)."""
     from .ppo_policy import PPOGuidance

@@ -1,4 +1,5 @@
-"""``ascentgym evaluate RUN_DIR | --pretrained NAME [--episodes N] [--dispersions] [--json]``."""
+"""``ascentgym evaluate RUN_DIR | --pretrained NAME [--episodes N] [--dispersions]
+[--mass-to-go [S]] [--json]``."""
 
 from __future__ import annotations
 
@@ -24,6 +25,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
                           help="the run's final model, or best/ (training.eval_every_steps)")
     evaluate.add_argument("--out", help="report folder (default: the run folder; for "
                           "--pretrained, out/evaluate/NAME)")
+    evaluate.add_argument("--mass-to-go", type=float, nargs="?", const=30.0, metavar="S",
+                          help="also the optimal final mass from each law's nominal state "
+                          "every S s (default 30; needs the [optimal] extra)")
     evaluate.add_argument("--json", action="store_true", help="print one JSON object")
     evaluate.set_defaults(run=run)
 
@@ -50,6 +54,8 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit("ascentgym evaluate: give a RUN_DIR or --pretrained NAME")
     if args.episodes < 1:
         raise SystemExit("ascentgym evaluate: --episodes must be >= 1")
+    if args.mass_to_go is not None and not args.mass_to_go > 0:
+        raise SystemExit("ascentgym evaluate: --mass-to-go must be > 0 s")
     run_dir = Path(args.run_dir) if args.run_dir else pretrained_dir(args.pretrained)
     spec = load_run_spec(run_dir)
     out = Path(args.out) if args.out else (
@@ -67,6 +73,13 @@ def run(args: argparse.Namespace) -> int:
         laws = {name: laws[name] for name in args.laws}
     results = evaluate_laws(laws, spec, reference, args.episodes, args.dispersions)
     figures = {name: result.figures for name, result in results.items()}
+    if args.mass_to_go:
+        from .evaluate import mass_to_go_figures
+
+        for name, result in results.items():
+            figures[name]["mass_to_go"] = mass_to_go_figures(
+                reference, result.record, args.mass_to_go
+            )
     metrics_file = run_dir / "metrics.json"
     training = json.loads(metrics_file.read_text())["training"] if metrics_file.exists() else None
     report = write_report(

@@ -62,6 +62,23 @@ def spread_table(results: dict[str, dict[str, Any]], key: str) -> str:
     return "\n".join(rows)
 
 
+def mass_to_go_table(results: dict[str, dict[str, Any]]) -> str:
+    """Markdown table of m*(t): a row per time (s), a column per law with ``mass_to_go``."""
+    laws = [name for name, figures in results.items() if "mass_to_go" in figures]
+    cells: dict[int, dict[str, str]] = {}
+    for name in laws:
+        for m in results[name]["mass_to_go"]:
+            text = f"{m['optimal_final_mass_kg']:.2f}" if m["converged"] else "not converged"
+            cells.setdefault(round(m["time_s"]), {})[name] = text
+    head = "| t (s) | " + " | ".join(laws) + " |"
+    rule = "|---" * (len(laws) + 1) + "|"
+    rows = [
+        f"| {t} | " + " | ".join(cells[t].get(name, "") for name in laws) + " |"
+        for t in sorted(cells)
+    ]
+    return "\n".join([head, rule, *rows])
+
+
 def plot_learning_curve(curve: list[dict[str, float]], path: Path) -> Path:
     """Mean episode return and success rate against training steps."""
     figure, (ax_return, ax_success) = plt.subplots(1, 2, figsize=(10, 3.5))
@@ -137,6 +154,17 @@ def write_report(
     if episodes:
         plot_distributions(episodes, folder / "distributions.png")
         lines += ["![](distributions.png)", ""]
+    if any("mass_to_go" in figures for figures in results.values()):
+        lines += [
+            "## Where the mass goes",
+            "",
+            "m*(t): the optimal final mass (kg) from each law's nominal state at t, to the "
+            "exact target. It falls where a law loses mass; near cutoff it can end below "
+            "the law's own mass, which only has to reach the tolerances.",
+            "",
+            mass_to_go_table(results),
+            "",
+        ]
     if curve:
         plot_learning_curve(curve, folder / "learning_curve.png")
         lines += ["## Learning curve", "", "![](learning_curve.png)", ""]
