@@ -21,8 +21,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--dispersions", action="store_true",
                           help="draw the experiment's dispersions in those episodes")
     evaluate.add_argument("--laws", nargs="+", metavar="LAW", help="fly only these laws")
-    evaluate.add_argument("--model", choices=("final", "best"), default="final",
-                          help="the run's final model, or best/ (training.eval_every_steps)")
+    evaluate.add_argument("--model", choices=("final", "best"),
+                          help="the run's final model, or best/ (training.eval_every_steps); "
+                          "default: final for a RUN_DIR, best/ for a shipped policy that has "
+                          "one (the shipped policy is its run's best model)")
     evaluate.add_argument("--out", help="report folder (default: the run folder; for "
                           "--pretrained, out/evaluate/NAME)")
     evaluate.add_argument("--mass-to-go", type=float, nargs="?", const=30.0, metavar="S",
@@ -61,7 +63,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else (
         run_dir if args.run_dir else Path("out/evaluate") / args.pretrained
     )
-    model_dir = run_dir / BEST if args.model == "best" else run_dir
+    model = args.model
+    if model is None:
+        model = "best" if args.pretrained and (run_dir / BEST).is_dir() else "final"
+    model_dir = run_dir / BEST if model == "best" else run_dir
     if not (model_dir / "model.zip").is_file():
         raise SystemExit(f"ascentgym evaluate: no model.zip in {model_dir}")
     reference = reference_optimum(spec)
@@ -96,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
     summary = {
         "experiment": spec.name,
         "run": str(run_dir),
-        "model": args.model,
+        "model": model,
         "optimum_final_mass_kg": reference.final_mass_kg,
         "laws": figures,
         "report": str(report),

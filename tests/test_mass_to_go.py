@@ -24,6 +24,7 @@ pytest.importorskip("casadi")
 from ascentgym.baselines.mass_to_go import optimal_mass_to_go
 
 PRETRAINED = EXPERIMENTS_DIR / "pretrained" / "default"
+SHIPPED = PRETRAINED / "best"  # the shipped policy: the run's best model
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +42,7 @@ def test_along_the_optimum_the_optimum_stays_reachable(reference):
 
 def test_along_another_flight_it_only_falls(reference):
     spec = load_run_spec(PRETRAINED)
-    record = fly(make_env(spec), PPOGuidance.load(PRETRAINED), seed=0)
+    record = fly(make_env(spec), PPOGuidance.load(SHIPPED), seed=0)
     found = optimal_mass_to_go(reference.scenario, record, [30.0, 150.0, 270.0])
     assert all(m.converged for m in found), [m.message for m in found]
     masses = [m.final_mass_kg for m in found]

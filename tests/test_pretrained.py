@@ -1,9 +1,15 @@
 """The PPO policy shipped in ``experiments/pretrained/default`` on the default mission.
 
+The folder is the training run of the default experiment (seed 0), without its checkpoint
+and TensorBoard logs; the shipped policy is the run's best model, ``best/`` (the heaviest
+nominal flight inside the tolerances of its evaluations every 200 k steps), which
+``ascentgym evaluate --pretrained default`` flies.
+
 Issue 4's nominal targets, evaluated deterministically: perigee and apogee within 5 km of
 500 km, inclination within 0.1 deg of 40 deg, and a delta-v gap to the Euler-Lagrange
-optimum (direct collocation) of at most 50 m/s. The shipped ``metrics.json`` must also be
-what the policy flies today (same config, same seed, same figures).
+optimum (the indirect method's, which the evaluator uses) of at most 50 m/s. The shipped
+``best/figures.json`` must also be what the policy flies today (same config, same seed,
+same figures).
 
 The delta-v target is not met by the shipped policy; that test is a strict ``xfail``, so
 it turns into a failure the day a policy that meets it is shipped without updating it.
@@ -14,6 +20,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from ascentgym.agents.best_model import BEST
 from ascentgym.agents.evaluate import evaluate_policy_nominal
 from ascentgym.agents.train import load_run_spec
 from ascentgym.envs.config import load_experiment
@@ -21,19 +28,24 @@ from ascentgym.envs.physics.schema import to_dict
 from ascentgym.experiments import EXPERIMENTS_DIR
 
 PRETRAINED = EXPERIMENTS_DIR / "pretrained" / "default"
+SHIPPED = PRETRAINED / BEST
 
 
 @pytest.fixture(scope="module")
 def nominal():
     spec = load_run_spec(PRETRAINED)
-    return spec, evaluate_policy_nominal(PRETRAINED, spec)
+    return spec, evaluate_policy_nominal(SHIPPED, spec)
 
 
 def test_the_shipped_run_is_complete():
     for name in ("model.zip", "vecnormalize.pkl", "config.json", "provenance.json",
-                 "metrics.json", "learning_curve.csv"):
+                 "metrics.json", "learning_curve.csv", "evaluations.csv",
+                 "best/model.zip", "best/vecnormalize.pkl", "best/figures.json"):
         assert (PRETRAINED / name).is_file(), name
-    assert (PRETRAINED / "model.zip").stat().st_size < 1_000_000, "keep it small for git"
+    for model in (PRETRAINED / "model.zip", SHIPPED / "model.zip"):
+        assert model.stat().st_size < 1_000_000, "keep it small for git"
+    metrics = json.loads((PRETRAINED / "metrics.json").read_text())
+    assert metrics["best"] == json.loads((SHIPPED / "figures.json").read_text())
 
 
 def test_it_was_trained_on_the_default_experiment(nominal):
@@ -44,7 +56,7 @@ def test_it_was_trained_on_the_default_experiment(nominal):
 
 def test_it_flies_the_figures_it_was_shipped_with(nominal):
     _, figures = nominal
-    shipped = json.loads((PRETRAINED / "metrics.json").read_text())["nominal"]
+    shipped = json.loads((SHIPPED / "figures.json").read_text())
     for key in ("final_mass_kg", "perigee_altitude_km", "apogee_altitude_km",
                 "inclination_deg"):
         assert figures[key] == pytest.approx(shipped[key], rel=1e-9, abs=1e-9), key
@@ -63,8 +75,8 @@ def test_it_meets_the_nominal_inclination_target(nominal):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not met: the shipped policy keeps 435.4 kg against the optimum's 479.0 kg, a "
-    "delta-v gap of 294.5 m/s (target 50); see the README's PPO section.",
+    reason="not met: the shipped policy keeps 449.5 kg against the optimum's 479.0 kg, a "
+    "delta-v gap of 196.0 m/s (target 50); see the README's PPO section.",
 )
 def test_its_delta_v_gap_to_the_optimum_is_at_most_50_mps(nominal):
     _, figures = nominal
@@ -76,7 +88,6 @@ def test_the_best_model_callback_keeps_a_policy_that_reaches_the_orbit(nominal, 
     same nominal figures as the evaluator, and saves it as best/ once; an equal flight
     later does not replace it."""
     from ascentgym.agents.best_model import (
-        BEST,
         EVALUATIONS_FILE,
         FIGURES_FILE,
         BestModelCallback,
@@ -89,8 +100,8 @@ def test_the_best_model_callback_keeps_a_policy_that_reaches_the_orbit(nominal, 
 
     spec, figures = nominal
     venv = VecMonitor(AscentSB3VecEnv(1, spec))
-    normalizer = VecNormalize.load(str(PRETRAINED / "vecnormalize.pkl"), venv)
-    model = PPO.load(PRETRAINED / "model.zip", env=normalizer, device="cpu")
+    normalizer = VecNormalize.load(str(SHIPPED / "vecnormalize.pkl"), venv)
+    model = PPO.load(SHIPPED / "model.zip", env=normalizer, device="cpu")
     model.set_logger(configure(None, []))  # learn() would set one
     callback = BestModelCallback(spec, tmp_path, every_steps=1)
     callback.init_callback(model)
