@@ -104,3 +104,16 @@ def append_evaluation(run_dir: Path, figures: dict[str, Any]) -> None:
         if new:
             writer.writeheader()
         writer.writerow(figures)
+
+
+def read_evaluations(run_dir: Path) -> list[dict[str, Any]]:
+    """The rows of a run's ``evaluations.csv`` (numbers as floats, ``success`` as bool);
+    empty without one."""
+    path = run_dir / EVALUATIONS_FILE
+    if not path.exists():
+        return []
+    with path.open(newline="") as handle:
+        return [
+            {k: (v == "True") if k == "success" else float(v) for k, v in row.items()}
+            for row in csv.DictReader(handle)
+        ]

@@ -46,7 +46,7 @@ def pretrained_dir(name: str) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .best_model import BEST
+    from .best_model import BEST, read_evaluations
     from .evaluate import evaluate_laws, reference_optimum
     from .laws import guidance_laws
     from .report import write_report
@@ -97,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
         read_curve(run_dir),
         {name: result.episodes for name, result in results.items() if result.episodes},
         training,
+        read_evaluations(run_dir),
     )
     summary = {
         "experiment": spec.name,

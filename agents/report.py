@@ -79,15 +79,45 @@ def mass_to_go_table(results: dict[str, dict[str, Any]]) -> str:
     return "\n".join([head, rule, *rows])
 
 
-def plot_learning_curve(curve: list[dict[str, float]], path: Path) -> Path:
-    """Mean episode return and success rate against training steps."""
-    figure, (ax_return, ax_success) = plt.subplots(1, 2, figsize=(10, 3.5))
+def plot_learning_curve(
+    curve: list[dict[str, float]],
+    path: Path,
+    evaluations: list[dict[str, Any]] = (),
+    optimum_kg: float | None = None,
+) -> Path:
+    """Mean episode return and success rate against training steps; with the run's
+    nominal evaluations, a third panel of their final mass (inside the tolerances marked)
+    against the optimum's."""
+    panels = 3 if evaluations else 2
+    figure, axes = plt.subplots(1, panels, figsize=(5 * panels, 3.5))
+    ax_return, ax_success = axes[0], axes[1]
     steps = [row["timesteps"] for row in curve]
     ax_return.plot(steps, [row["mean_return"] for row in curve])
     ax_return.set(xlabel="env steps", ylabel="mean episode return (last 100)")
     ax_success.plot(steps, [row["success_rate"] for row in curve])
     ax_success.set(xlabel="env steps", ylabel="success rate (mission tolerances)", ylim=(0, 1))
-    for ax in (ax_return, ax_success):
+    if evaluations:
+        ax_mass = axes[2]
+        ax_mass.plot(
+            [e["timesteps"] for e in evaluations],
+            [e["final_mass_kg"] for e in evaluations],
+            ".-",
+            color="0.6",
+            label="nominal flight",
+        )
+        hits = [e for e in evaluations if e["success"]]
+        ax_mass.plot(
+            [e["timesteps"] for e in hits],
+            [e["final_mass_kg"] for e in hits],
+            "o",
+            color="tab:green",
+            label="inside the tolerances",
+        )
+        if optimum_kg is not None:
+            ax_mass.axhline(optimum_kg, color="k", ls="--", lw=1, label="optimum")
+        ax_mass.set(xlabel="env steps", ylabel="final mass (kg)")
+        ax_mass.legend(fontsize=8)
+    for ax in axes:
         ax.grid(alpha=0.3)
     figure.tight_layout()
     figure.savefig(path, dpi=100)
@@ -126,6 +156,7 @@ def write_report(
     curve: list[dict[str, float]],
     episodes: dict[str, list[dict[str, Any]]],
     training: dict[str, Any] | None = None,
+    evaluations: list[dict[str, Any]] = (),
 ) -> Path:
     """Write ``report.md`` and its figures into ``folder``; returns the report's path."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -166,7 +197,9 @@ def write_report(
             "",
         ]
     if curve:
-        plot_learning_curve(curve, folder / "learning_curve.png")
+        plot_learning_curve(
+            curve, folder / "learning_curve.png", evaluations, reference.final_mass_kg
+        )
         lines += ["## Learning curve", "", "![](learning_curve.png)", ""]
     path = folder / "report.md"
     path.write_text("\n".join(lines))

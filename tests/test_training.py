@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ascentgym.agents.best_model import BEST, EVALUATIONS_FILE, is_better
+from ascentgym.agents.best_model import BEST, EVALUATIONS_FILE, is_better, read_evaluations
 from ascentgym.agents.evaluate import evaluate_law, reference_optimum
 from ascentgym.agents.train import CHECKPOINT, read_curve, train
 from ascentgym.envs.config import load_experiment
@@ -105,6 +105,10 @@ def test_a_short_run_leaves_a_complete_run_folder(tiny_run):
     assert [int(row["timesteps"]) for row in evaluations] == [256, 512]
     assert float(evaluations[-1]["final_mass_kg"]) == pytest.approx(nominal["final_mass_kg"])
     assert not (run_dir / BEST).exists() and "best" not in saved
+    rows = read_evaluations(run_dir)  # what the report's learning-curve panel reads
+    assert [row["timesteps"] for row in rows] == [256.0, 512.0]
+    assert [row["success"] for row in rows] == [False, False]
+    assert rows[-1]["final_mass_kg"] == pytest.approx(nominal["final_mass_kg"])
 
 
 def test_a_best_model_must_reach_the_orbit_and_keep_more_mass():
