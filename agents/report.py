@@ -98,21 +98,18 @@ def plot_learning_curve(
     ax_success.set(xlabel="env steps", ylabel="success rate (mission tolerances)", ylim=(0, 1))
     if evaluations:
         ax_mass = axes[2]
-        ax_mass.plot(
-            [e["timesteps"] for e in evaluations],
-            [e["final_mass_kg"] for e in evaluations],
-            ".-",
-            color="0.6",
-            label="nominal flight",
-        )
         hits = [e for e in evaluations if e["success"]]
-        ax_mass.plot(
-            [e["timesteps"] for e in hits],
-            [e["final_mass_kg"] for e in hits],
-            "o",
-            color="tab:green",
-            label="inside the tolerances",
-        )
+        for rows, style, color, label in (
+            (evaluations, ".-", "0.6", "nominal flight"),
+            (hits, "o", "tab:green", "inside the tolerances"),
+        ):
+            ax_mass.plot(
+                [e["timesteps"] for e in rows],
+                [e["final_mass_kg"] for e in rows],
+                style,
+                color=color,
+                label=label,
+            )
         if optimum_kg is not None:
             ax_mass.axhline(optimum_kg, color="k", ls="--", lw=1, label="optimum")
         ax_mass.set(xlabel="env steps", ylabel="final mass (kg)")
