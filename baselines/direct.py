@@ -137,9 +137,9 @@ def solve_direct(
     A coarse mesh (10 intervals per phase) is solved first from a flown guess, with
     ``guess_pitch(t)`` (rad above the horizontal; default a pitch falling linearly from
     vertical to horizontal over the flight); its solution, resampled, starts the requested
-    mesh (mesh refinement, as in Betts 2010, ch. 4.7). The coarse mesh is solved without
-    the dynamic-pressure limit first; where that solution breaks the limit, it is solved
-    again with the limit, from there (continuation).
+    mesh (mesh refinement, as in Betts 2010, ch. 4.7). If the coarse mesh does not
+    converge from the flown guess, it is solved again by continuation in the
+    dynamic-pressure limit: without the limit first, then with it from there.
 
     Raises :class:`~ascentgym.baselines.indirect.NotConvergedError` with IPOPT's status and
     constraint violation when it does not converge.
@@ -152,18 +152,42 @@ def solve_direct(
         guess_pitch = linear_pitch_programme(
             start_s, last.start_s + _LAST_PHASE_GUESS * last.duration_s
         )
-    # Continuation in the q limit: a flown guess far from the optimum breaks a binding
-    # limit by far, and IPOPT then reports the problem infeasible. So the coarse mesh is
-    # solved without the limit first, and again with it from there if its peak is above.
-    unlimited = replace(scenario, max_dynamic_pressure_pa=math.inf)
-    solution = solve_direct_from_state(
-        unlimited, y0, phases, coarse, guess_pitch, max_iterations=max_iterations
-    )
-    if peak_dynamic_pressure_pa(scenario, solution) > scenario.max_dynamic_pressure_pa:
-        solution = _refined(scenario, phases, y0, solution, coarse, coarse, max_iterations)
+    try:
+        solution = solve_direct_from_state(
+            scenario, y0, phases, coarse, guess_pitch, max_iterations=max_iterations
+        )
+    except NotConvergedError as error:
+        solution = _continued_in_q_limit(
+            scenario, y0, phases, coarse, guess_pitch, max_iterations, error
+        )
     if intervals_per_phase == coarse:
         return solution
     return _refined(scenario, phases, y0, solution, coarse, intervals_per_phase, max_iterations)
+
+
+def _continued_in_q_limit(
+    scenario: Scenario,
+    y0: np.ndarray,
+    phases: list,
+    coarse: int,
+    guess_pitch: Callable[[float], float],
+    max_iterations: int,
+    error: NotConvergedError,
+) -> DirectSolution:
+    """The coarse mesh by continuation in the q limit: a flown guess far from the optimum
+    can break a binding limit so far that IPOPT reports the problem infeasible. Solved
+    without the limit, then with it from there if the peak is above; ``error`` (the
+    direct attempt's) is raised if that fails too."""
+    unlimited = replace(scenario, max_dynamic_pressure_pa=math.inf)
+    try:
+        solution = solve_direct_from_state(
+            unlimited, y0, phases, coarse, guess_pitch, max_iterations=max_iterations
+        )
+        if peak_dynamic_pressure_pa(scenario, solution) <= scenario.max_dynamic_pressure_pa:
+            return solution
+        return _refined(scenario, phases, y0, solution, coarse, coarse, max_iterations)
+    except NotConvergedError:
+        raise error from None
 
 
 def _refined(
