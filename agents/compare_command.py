@@ -21,6 +21,8 @@ COLUMNS = (
     ("apogee_altitude_km", "apogee (km)", "{:.1f}"),
     ("inclination_deg", "incl. (°)", "{:.3f}"),
     ("success", "success", "{}"),
+    ("best_final_mass_kg", "best/ (kg)", "{:.1f}"),
+    ("best_timesteps", "best/ at (steps)", "{:,}"),
     ("dispersed_success_rate", "dispersed success", "{:.1%}"),
 )
 
@@ -33,7 +35,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def run_row(run_dir: Path) -> dict[str, Any]:
-    """One run's figures: training and nominal flight, dispersed success if evaluated."""
+    """One run's figures: training, the final model's nominal flight, the best model's
+    mass, and the dispersed success if evaluated."""
     metrics_file = run_dir / "metrics.json"
     if not metrics_file.is_file():
         raise SystemExit(f"ascentgym compare: {run_dir} has no metrics.json (unfinished run?)")
@@ -47,6 +50,9 @@ def run_row(run_dir: Path) -> dict[str, Any]:
         **{k: metrics["nominal"][k] for k in (
             "final_mass_kg", "dv_gap_mps", "perigee_altitude_km", "apogee_altitude_km",
             "inclination_deg", "success")},
+        # The best model's nominal flight (training.eval_every_steps), if the run has one.
+        "best_final_mass_kg": metrics.get("best", {}).get("final_mass_kg"),
+        "best_timesteps": metrics.get("best", {}).get("timesteps"),
         "dispersed_success_rate": None,
     }
     evaluation = run_dir / "evaluation.json"

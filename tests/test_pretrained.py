@@ -115,3 +115,13 @@ def test_the_best_model_callback_keeps_a_policy_that_reaches_the_orbit(nominal, 
     callback.evaluate()
     assert (tmp_path / BEST / FIGURES_FILE).stat().st_mtime_ns == saved
     assert len((tmp_path / EVALUATIONS_FILE).read_text().splitlines()) == 3  # header + 2
+
+
+def test_compare_shows_the_shipped_best_model(capsys):
+    from ascentgym.agents.cli import main
+
+    assert main(["compare", str(PRETRAINED), "--json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["runs"]
+    shipped = json.loads((SHIPPED / "figures.json").read_text())
+    assert row["best_final_mass_kg"] == shipped["final_mass_kg"]
+    assert row["best_timesteps"] == shipped["timesteps"]
