@@ -25,18 +25,25 @@ def orbit_errors(flight: Flight, orbit: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def error_ratios(
+    flight: Flight, errors: dict[str, Any], tolerance_scale: float = 1.0
+) -> tuple[Any, Any, Any]:
+    """Perigee, apogee and inclination errors over the mission file's tolerances times
+    ``tolerance_scale`` (a training curriculum sets it > 1); 1 is on the tolerance."""
+    s, ops = flight.scenario, flight.ops
+    return (
+        ops.fabs(errors["perigee_error_m"]) / (tolerance_scale * s.perigee_tolerance_m),
+        ops.fabs(errors["apogee_error_m"]) / (tolerance_scale * s.apogee_tolerance_m),
+        ops.fabs(errors["inclination_error_rad"]) / (tolerance_scale * s.inclination_tolerance_rad),
+    )
+
+
 def within_tolerance(flight: Flight, errors: dict[str, Any], tolerance_scale: float = 1.0) -> Any:
     """True where the orbit is inside the mission file's tolerances (times
-    ``tolerance_scale``, which a training curriculum sets > 1)."""
-    s, ops = flight.scenario, flight.ops
-    ok = ops.logical_and(
-        ops.fabs(errors["perigee_error_m"]) <= tolerance_scale * s.perigee_tolerance_m,
-        ops.fabs(errors["apogee_error_m"]) <= tolerance_scale * s.apogee_tolerance_m,
-    )
-    ok = ops.logical_and(
-        ok,
-        ops.fabs(errors["inclination_error_rad"]) <= tolerance_scale * s.inclination_tolerance_rad,
-    )
+    ``tolerance_scale``) and the flight has not crashed."""
+    ops = flight.ops
+    perigee, apogee, inclination = error_ratios(flight, errors, tolerance_scale)
+    ok = ops.logical_and(ops.logical_and(perigee <= 1.0, apogee <= 1.0), inclination <= 1.0)
     return ops.logical_and(ok, ops.logical_not(flight.crashed))
 
 
@@ -55,18 +62,9 @@ def terminal_reward(
 ) -> Any:
     """End-of-episode reward (see :class:`~ascentgym.envs.config.RewardSpec`); the orbit
     tolerances are widened by ``tolerance_scale`` (a training curriculum sets it > 1)."""
-    s, ops = flight.scenario, flight.ops
+    ops = flight.ops
     cap = spec.orbit_error_cap
-    tol_p, tol_a, tol_i = (
-        tolerance_scale * s.perigee_tolerance_m,
-        tolerance_scale * s.apogee_tolerance_m,
-        tolerance_scale * s.inclination_tolerance_rad,
-    )
-    terms = (
-        ops.minimum(ops.fabs(errors["perigee_error_m"]) / tol_p, cap),
-        ops.minimum(ops.fabs(errors["apogee_error_m"]) / tol_a, cap),
-        ops.minimum(ops.fabs(errors["inclination_error_rad"]) / tol_i, cap),
-    )
+    terms = tuple(ops.minimum(r, cap) for r in error_ratios(flight, errors, tolerance_scale))
     gate = tolerance_scale / max(tolerance_scale, spec.mass_credit_scale)
     ratio = gate * (terms[0] + terms[1] + terms[2]) / 3.0
     if spec.orbit_error_scale == "log":
