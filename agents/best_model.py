@@ -22,6 +22,8 @@ from ascentgym.envs.config import ExperimentSpec
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+from .run_tables import read_rows
+
 BEST = "best"
 FIGURES_FILE = "figures.json"
 EVALUATIONS_FILE = "evaluations.csv"
@@ -109,11 +111,4 @@ def append_evaluation(run_dir: Path, figures: dict[str, Any]) -> None:
 def read_evaluations(run_dir: Path) -> list[dict[str, Any]]:
     """The rows of a run's ``evaluations.csv`` (numbers as floats, ``success`` as bool);
     empty without one."""
-    path = run_dir / EVALUATIONS_FILE
-    if not path.exists():
-        return []
-    with path.open(newline="") as handle:
-        return [
-            {k: (v == "True") if k == "success" else float(v) for k, v in row.items()}
-            for row in csv.DictReader(handle)
-        ]
+    return read_rows(run_dir / EVALUATIONS_FILE)

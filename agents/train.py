@@ -43,6 +43,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from .best_model import EVALUATIONS_FILE, BestModelCallback, best_figures
 from .provenance import write_provenance
+from .run_tables import read_rows, truncate_rows
 from .vec_adapter import AscentSB3VecEnv
 
 CHECKPOINT = "checkpoint"
@@ -213,26 +214,8 @@ def append_curve(run_dir: Path, row: dict[str, Any]) -> None:
 
 
 def read_curve(run_dir: Path) -> list[dict[str, float]]:
-    path = run_dir / CURVE_FILE
-    if not path.exists():
-        return []
-    with path.open() as handle:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
-
-
-def _truncate_rows(path: Path, timesteps: int) -> None:
-    """Drop the rows of a per-step CSV (learning curve, evaluations) written after the
-    checkpoint a run resumes from."""
-    if not path.exists():
-        return
-    with path.open(newline="") as handle:
-        reader = csv.DictReader(handle)
-        fields = reader.fieldnames or []
-        rows = [row for row in reader if float(row["timesteps"]) <= timesteps]
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fields)
-        writer.writeheader()
-        writer.writerows(rows)
+    """The learning curve's rows; empty before the first rollout."""
+    return read_rows(run_dir / CURVE_FILE)
 
 
 def extend_run(run_dir: Path, spec: ExperimentSpec, total: int) -> ExperimentSpec:
@@ -310,7 +293,7 @@ def train(
         scale = state.get("tolerance_scale")  # absent in checkpoints of older versions
         model.set_random_seed(spec.seed + done)
         for name in (CURVE_FILE, EVALUATIONS_FILE):
-            _truncate_rows(run_dir / name, done)
+            truncate_rows(run_dir / name, done)
     else:
         model = make_model(spec, env, run_dir / "tensorboard")
         done = 0
