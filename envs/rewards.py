@@ -64,7 +64,11 @@ def terminal_reward(
     tolerances are widened by ``tolerance_scale`` (a training curriculum sets it > 1)."""
     ops = flight.ops
     cap = spec.orbit_error_cap
-    terms = tuple(ops.minimum(r, cap) for r in error_ratios(flight, errors, tolerance_scale))
+    band = spec.orbit_error_deadband
+    terms = tuple(
+        ops.maximum(ops.minimum(r, cap) - band, 0.0)
+        for r in error_ratios(flight, errors, tolerance_scale)
+    )
     gate = tolerance_scale / max(tolerance_scale, spec.mass_credit_scale)
     ratio = gate * (terms[0] + terms[1] + terms[2]) / 3.0
     if spec.orbit_error_scale == "log":

@@ -486,6 +486,36 @@ def test_mass_credit_scale_widens_only_the_credit_tolerances(programme_episode):
     env.close()
 
 
+def test_orbit_error_deadband_pays_only_the_mass_inside_the_band(programme_episode):
+    """orbit_error_deadband = d: each error ratio r counts as max(r - d, 0) in the error
+    term and in the mass credit, so inside the band the reward is the mass term alone."""
+    overrides = (
+        *UNIT_REWARD,
+        'reward.mass_credit="near_orbit"',
+        "reward.orbit_error_deadband=0.6",
+    )
+    env = gym.make(ENV_ID, overrides=overrides)
+    _episode(env, 0, lambda info, obs: _programme(info["time_s"]))
+    task = env.unwrapped.task
+    kept, _ = _reward_terms(task.final_info())
+    tol = MISSION["tolerances"]
+
+    def errors(perigee: float, apogee: float, inclination: float) -> dict[str, float]:
+        return {
+            "perigee_error_m": perigee * tol["perigee_km"] * 1e3,
+            "apogee_error_m": apogee * tol["apogee_km"] * 1e3,
+            "inclination_error_rad": inclination * math.radians(tol["inclination_deg"]),
+        }
+
+    spec = task.spec.reward
+    inside = terminal_reward(task.flight, spec, False, errors(-0.5, 0.59, 0.3))
+    assert inside == pytest.approx(kept, rel=1e-12)
+    outside = terminal_reward(task.flight, spec, False, errors(-1.5, 3.0, 0.5))
+    ratio = (0.9 + 2.4 + 0.0) / 3.0
+    assert outside == pytest.approx(kept * math.exp(-ratio) - ratio, rel=1e-12)
+    env.close()
+
+
 def test_widened_success_uses_the_curriculum_tolerances(programme_episode):
     """is_success_widened: the orbit inside tolerance_scale x the mission's tolerances
     (the programme's orbit misses the mission's own by its worst error ratio)."""
