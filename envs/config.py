@@ -65,7 +65,7 @@ class RewardSpec:
     ``e = min(|error| / tolerance, cap)`` (``orbit_error_scale = "linear"``) or
     ``e = ln(1 + min(|error| / tolerance, cap))`` (``"log"``: graded from a crash down to
     the tolerance, so a learner sees progress at every scale), the tolerances of the mission
-    file, each ratio less ``orbit_error_deadband`` (floored at 0); a crash or an envelope
+    file, each ratio less ``orbit_error_deadband`` / scale (floored at 0); a crash or an envelope
     violation adds ``-crash_penalty``. With ``mass_credit = "near_orbit"`` the mass term is
     scaled by ``exp(-(r_p + r_a + r_i) / 3)``, the ``r`` the capped linear error ratios
     (less the same dead band), so it pays only near the target orbit. Shaping adds
@@ -79,10 +79,11 @@ class RewardSpec:
     #: Orbit-error terms are capped at this many tolerances each (keeps returns bounded).
     orbit_error_cap: float = field(default=100.0, metadata=bounded(gt=0.0))
     orbit_error_scale: Literal["linear", "log"] = "linear"
-    #: Errors up to this many tolerances cost nothing: each ratio ``r`` of the error term
-    #: and of the mass credit becomes ``max(r - orbit_error_deadband, 0)``. Inside that
-    #: band only the mass is rewarded, as the mission judges a flight (any orbit inside the
-    #: tolerances is a hit); 0 rewards precision all the way down.
+    #: Errors up to this many of the mission file's tolerances cost nothing: each ratio
+    #: ``r`` of the error term and of the mass credit becomes ``max(r - d / s, 0)``, ``s``
+    #: the curriculum's tolerance scale (the curriculum widens the tolerances, not the
+    #: band). Inside the band only the mass is rewarded, as the mission judges a flight (any
+    #: orbit inside the tolerances is a hit); 0 rewards precision all the way down.
     orbit_error_deadband: float = field(default=0.0, metadata=bounded(ge=0.0, lt=1.0))
     #: "always": the mass term as written; "near_orbit": times exp(-mean of the linear
     #: error ratios), so mass kept by cutting off on a wrong orbit earns nothing.

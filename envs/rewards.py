@@ -64,7 +64,7 @@ def terminal_reward(
     tolerances are widened by ``tolerance_scale`` (a training curriculum sets it > 1)."""
     ops = flight.ops
     cap = spec.orbit_error_cap
-    band = spec.orbit_error_deadband
+    band = spec.orbit_error_deadband / tolerance_scale
     terms = tuple(
         ops.maximum(ops.minimum(r, cap) - band, 0.0)
         for r in error_ratios(flight, errors, tolerance_scale)

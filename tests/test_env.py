@@ -487,8 +487,8 @@ def test_mass_credit_scale_widens_only_the_credit_tolerances(programme_episode):
 
 
 def test_orbit_error_deadband_pays_only_the_mass_inside_the_band(programme_episode):
-    """orbit_error_deadband = d: each error ratio r counts as max(r - d, 0) in the error
-    term and in the mass credit, so inside the band the reward is the mass term alone."""
+    """orbit_error_deadband = d: each error ratio r counts as max(r - d / scale, 0) in the
+    error term and in the mass credit, so inside the band the reward is the mass term alone."""
     overrides = (
         *UNIT_REWARD,
         'reward.mass_credit="near_orbit"',
@@ -513,6 +513,11 @@ def test_orbit_error_deadband_pays_only_the_mass_inside_the_band(programme_episo
     outside = terminal_reward(task.flight, spec, False, errors(-1.5, 3.0, 0.5))
     ratio = (0.9 + 2.4 + 0.0) / 3.0
     assert outside == pytest.approx(kept * math.exp(-ratio) - ratio, rel=1e-12)
+    # A curriculum widens the tolerances, not the band: 0.6 mission tolerances is 0.15 of
+    # four times wider ones.
+    widened = terminal_reward(task.flight, spec, False, errors(-1.5, 3.0, 0.5), 4.0)
+    ratio = (1.5 / 4 - 0.15 + 3.0 / 4 - 0.15 + 0.0) / 3.0  # 0.5 / 4 is inside the band
+    assert widened == pytest.approx(kept * math.exp(-ratio) - ratio, rel=1e-12)
     env.close()
 
 
