@@ -70,8 +70,11 @@ class RewardSpec:
     scaled by ``exp(-(r_p + r_a + r_i) / 3)``, the ``r`` the capped linear error ratios
     (less the same dead band), so it pays only near the target orbit. Shaping adds
     ``w_s (Phi(s') - Phi(s))`` each step, ``Phi`` = minus the relative specific-energy
-    deficit to the target (Ng et al., 1999: it leaves the
-    optimal policy unchanged).
+    deficit to the target. Ng et al. (1999) prove such a term leaves the optimal policy
+    unchanged when it is ``gamma Phi(s') - Phi(s)`` with the learner's discount; the env
+    does not know that discount, and without it a learner with ``gamma < 1`` also sees
+    ``(1 - gamma) sum_t gamma^(t-1) Phi(s_t)``, a small premium (``Phi <= 0``) on gaining
+    energy early, at most ``(1 - gamma)`` per step.
     """
 
     final_mass_weight: float = field(default=1.0, metadata=bounded(ge=0.0))
