@@ -75,7 +75,8 @@ class AscentEnv(gym.Env):
     Zero until the episode ends, then ``w_m (m_f - m_dry)/m_prop,last`` (mass kept of the
     last stage's propellant) minus ``w_o`` times the mean of the perigee, apogee and
     inclination errors in units of the mission tolerances (each capped), minus
-    ``crash_penalty`` on a crash or envelope violation. An optional potential-based
+    ``crash_penalty`` on a crash or envelope violation and ``burnout_penalty`` on a
+    last-stage burnout short of the target energy (0 by default). An optional potential-based
     shaping term ``w_s (Phi' - Phi)`` with ``Phi`` = minus the relative energy deficit
     (``reward.shaping_weight``, off by default). With ``reward.envelope = "penalize"``
     every step also pays ``-envelope_weight`` x the relative excess of its peak dynamic

@@ -66,7 +66,8 @@ class RewardSpec:
     ``e = ln(1 + min(|error| / tolerance, cap))`` (``"log"``: graded from a crash down to
     the tolerance, so a learner sees progress at every scale), the tolerances of the mission
     file, each ratio less ``orbit_error_deadband`` / scale (floored at 0); a crash or an envelope
-    violation adds ``-crash_penalty``. With ``mass_credit = "near_orbit"`` the mass term is
+    violation adds ``-crash_penalty``, a burnout short of the target energy
+    ``-burnout_penalty``. With ``mass_credit = "near_orbit"`` the mass term is
     scaled by ``exp(-(r_p + r_a + r_i) / 3)``, the ``r`` the capped linear error ratios
     (less the same dead band), so it pays only near the target orbit. Shaping adds
     ``w_s (Phi(s') - Phi(s))`` each step, ``Phi`` = minus the relative specific-energy
@@ -96,6 +97,10 @@ class RewardSpec:
     #: near (not only inside) the orbit when the curriculum has shrunk the tolerances.
     mass_credit_scale: float = field(default=1.0, metadata=bounded(ge=1.0))
     crash_penalty: float = field(default=10.0, metadata=bounded(ge=0.0))
+    #: Paid when the last stage burns out short of the target energy (no cutoff, no
+    #: crash): without it such a flight is graded by its orbit errors alone, and a low
+    #: near-circular orbit can score better than an eccentric one of the target's energy.
+    burnout_penalty: float = field(default=0.0, metadata=bounded(ge=0.0))
     shaping_weight: float = field(default=0.0, metadata=bounded(ge=0.0))
     #: Dynamic-pressure and heat-flux limits: "terminate" ends the flight at a violation
     #: (a failure: ``-crash_penalty``); "penalize" flies on and charges every step

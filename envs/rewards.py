@@ -59,9 +59,11 @@ def terminal_reward(
     failed: Any,
     errors: dict[str, Any],
     tolerance_scale: float = 1.0,
+    burned_out: Any = False,
 ) -> Any:
     """End-of-episode reward (see :class:`~ascentgym.envs.config.RewardSpec`); the orbit
-    tolerances are widened by ``tolerance_scale`` (a training curriculum sets it > 1)."""
+    tolerances are widened by ``tolerance_scale`` (a training curriculum sets it > 1);
+    ``burned_out``: the last stage burned out short of the target energy."""
     ops = flight.ops
     cap = spec.orbit_error_cap
     band = spec.orbit_error_deadband / tolerance_scale
@@ -81,6 +83,7 @@ def terminal_reward(
         spec.final_mass_weight * mass
         - spec.orbit_error_weight * error
         - spec.crash_penalty * ops.where(failed, 1.0, 0.0)
+        - spec.burnout_penalty * ops.where(burned_out, 1.0, 0.0)
     )
 
 

@@ -521,6 +521,32 @@ def test_orbit_error_deadband_pays_only_the_mass_inside_the_band(programme_episo
     env.close()
 
 
+def test_burnout_penalty_is_paid_only_by_a_burnout_short_of_the_target_energy():
+    """reward.burnout_penalty: a flight that holds 89 deg for 150 s and then thrusts 20 deg
+    below the horizontal burns its last stage out (no cutoff, no crash, no violation) and
+    pays exactly the penalty more; the test programme, which cuts off, pays nothing."""
+
+    def lofted_then_down(info, obs):
+        return _pitch_action(89.0 if info["time_s"] < 149.5 else -20.0)
+
+    finals = {}
+    for penalty in (0.0, 0.7):
+        overrides = (*UNIT_REWARD, f"reward.burnout_penalty={penalty}")
+        env = gym.make(ENV_ID, overrides=overrides)
+        burnout = _episode(env, 0, lofted_then_down)
+        dry_mass_kg = env.unwrapped.task.scenario.vehicle.final_dry_mass_kg()
+        cutoff = _episode(env, 0, lambda info, obs: _programme(info["time_s"]))
+        env.close()
+        info = burnout["info"][-1]
+        assert burnout["terminated"][-1] and not info["cut_off"] and not info["crashed"]
+        assert not info["envelope_violated"]
+        assert info["final_mass_kg"] == pytest.approx(dry_mass_kg, abs=1e-6)
+        assert cutoff["info"][-1]["cut_off"]
+        finals[penalty] = (burnout["reward"][-1], cutoff["reward"][-1])
+    assert finals[0.7][0] == pytest.approx(finals[0.0][0] - 0.7, abs=1e-12)
+    assert finals[0.7][1] == finals[0.0][1]
+
+
 def test_widened_success_uses_the_curriculum_tolerances(programme_episode):
     """is_success_widened: the orbit inside tolerance_scale x the mission's tolerances
     (the programme's orbit misses the mission's own by its worst error ratio)."""
