@@ -45,6 +45,10 @@ class EnvSpec:
     pitch_max_deg: float = field(default=90.0, metadata=bounded(ge=-90.0, le=90.0))
     #: Largest pitch change per second (0: no limit), deg/s.
     max_pitch_rate_deg_s: float = field(default=0.0, metadata=bounded(ge=0.0))
+    #: Load relief: the angle of attack of each command (pitch - gamma_air) is clipped to
+    #: +-(this / q), q the dynamic pressure at the start of the step, so q |alpha| stays
+    #: below it (0: no limit), kPa deg.
+    max_q_alpha_kpa_deg: float = field(default=0.0, metadata=bounded(ge=0.0))
     #: Add a second action: a yaw offset in [-max_yaw_offset_deg, +max_yaw_offset_deg].
     yaw_action: bool = False
     max_yaw_offset_deg: float = field(default=10.0, metadata=bounded(gt=0.0, le=90.0))

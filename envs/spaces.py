@@ -58,7 +58,8 @@ class ActionMap:
     flight-path angle, and the pitch is then clipped to +-``pitch_limit_rad`` (pi/2
     unless the spec says more) above the horizontal.
     Out-of-range actions are clipped; NaN or infinite actions raise ``ValueError``. With a
-    rate limit, the pitch moves at most ``max_pitch_rate`` rad/s from the last command.
+    rate limit, the pitch moves at most ``max_pitch_rate`` rad/s from the last command;
+    with load relief, q |alpha| stays below ``max_q_alpha_pa_rad`` (Pa rad).
     """
 
     pitch_min_rad: float
@@ -68,6 +69,7 @@ class ActionMap:
     max_yaw_offset_rad: float
     relative_to_air: bool = False
     pitch_limit_rad: float = 0.5 * math.pi
+    max_q_alpha_pa_rad: float = 0.0  # 0: no load relief
 
     @classmethod
     def from_spec(cls, spec: EnvSpec) -> ActionMap:
@@ -80,6 +82,7 @@ class ActionMap:
             math.radians(spec.max_yaw_offset_deg),
             spec.pitch_reference == "air_velocity",
             math.radians(spec.pitch_limit_deg),
+            1e3 * math.radians(spec.max_q_alpha_kpa_deg),
         )
 
     @property
@@ -105,6 +108,12 @@ class ActionMap:
         """Inverse of :meth:`pitch` (before its clipping)."""
         half = 0.5 * (self.pitch_max_rad - self.pitch_min_rad)
         return (pitch - reference_rad - self.pitch_min_rad) / half - 1.0
+
+    def load_relieved(self, pitch: Any, gamma_air_rad: Any, q_pa: Any, ops: Any) -> Any:
+        """``pitch`` with its angle of attack from ``gamma_air_rad`` clipped so that
+        q |alpha| <= ``max_q_alpha_pa_rad`` (q in Pa)."""
+        bound = self.max_q_alpha_pa_rad / ops.maximum(q_pa, 1e-9)
+        return ops.clip(pitch, gamma_air_rad - bound, gamma_air_rad + bound)
 
     def rate_limited(self, pitch: Any, last_pitch: Any, ops: Any) -> Any:
         if math.isinf(self.max_pitch_step_rad):

@@ -118,10 +118,14 @@ class AscentTask:
         zero reward and are neither terminated nor truncated."""
         ops, flight = self.ops, self.flight
         action = self.actions.checked(action)
-        pitch = self.actions.pitch(action[..., 0], self.pitch_reference())
+        reference = self.pitch_reference()
+        pitch = self.actions.pitch(action[..., 0], reference)
         if not ops.is_array:
             pitch = float(pitch)
         pitch = self.actions.rate_limited(pitch, self.last_pitch, ops)
+        if self.actions.max_q_alpha_pa_rad:
+            gamma = reference if self.actions.relative_to_air else flight.air_flight_path_angle()
+            pitch = self.actions.load_relieved(pitch, gamma, flight.dynamic_pressure, ops)
         yaw = 0.0
         if self.actions.yaw_action:
             yaw = action[..., 1] * self.actions.max_yaw_offset_rad

@@ -452,6 +452,35 @@ def test_positive_angle_of_attack_at_the_vertical_leans_back_only_past_the_pitch
     env.close()
 
 
+@pytest.mark.parametrize(
+    "overrides",
+    [HORIZONTAL, ('env.pitch_reference="air_velocity"', "env.pitch_min_deg=-60.0")],
+    ids=["horizontal", "air_velocity"],
+)
+@pytest.mark.parametrize("extreme", [-1.0, 1.0])
+def test_load_relief_holds_q_alpha_to_its_limit(overrides, extreme):
+    """env.max_q_alpha_kpa_deg: near max q (40 s into the test programme) a full-scale
+    command is clipped to alpha = +-limit / q from the air-relative velocity, in either
+    pitch reference; without the limit the same command goes through."""
+    limit_kpa_deg = 300.0
+    pitches = {}
+    for limit in (0.0, limit_kpa_deg):
+        env = gym.make(ENV_ID, overrides=(*overrides, f"env.max_q_alpha_kpa_deg={limit}"))
+        env.reset(seed=0)
+        task = env.unwrapped.task
+        while task.flight.t < 40.0:  # the test programme's pitch, in either reference
+            env.step(task.action_for_pitch(math.radians(90.0 - 0.4 * task.flight.t)))
+        gamma = float(task.flight.air_flight_path_angle())
+        q = float(task.flight.dynamic_pressure)
+        env.step(np.array([extreme], dtype=np.float32))
+        pitches[limit] = task.last_pitch
+        env.close()
+    bound = 1e3 * math.radians(limit_kpa_deg) / q
+    assert q > 20e3 and bound < math.radians(20.0)
+    assert pitches[limit_kpa_deg] == pytest.approx(gamma + math.copysign(bound, extreme))
+    assert abs(pitches[0.0] - gamma) > bound + math.radians(5.0)
+
+
 def test_near_orbit_mass_credit_scales_the_mass_term(programme_episode):
     """mass_credit = "near_orbit": the mass term times exp(-mean linear error ratio)."""
     env = gym.make(ENV_ID, overrides=(*UNIT_REWARD, 'reward.mass_credit="near_orbit"'))
