@@ -33,7 +33,9 @@ class AscentEnv(gym.Env):
     of the thrust above the local horizontal, ``theta = theta_min + (a + 1)/2 (theta_max -
     theta_min)`` (defaults -60 deg and 90 deg, ``env.pitch_min_deg``/``pitch_max_deg``),
     held for one control step. With ``env.max_pitch_rate_deg_s > 0`` the pitch moves at
-    most that rate from the last command. Yaw follows a guidance rule: the horizontal
+    most that rate from the last command; with ``env.max_q_alpha_kpa_deg > 0`` the angle of
+    attack from the air-relative velocity is clipped to +-limit / q (load relief, q at the
+    step's start). Yaw follows a guidance rule: the horizontal
     thrust points along the horizontal velocity still to be gained towards the target
     inclination's azimuth (free node) or the target plane (five-element target); see
     :meth:`~ascentgym.envs.physics.flight.Flight.thrust_direction`. With
