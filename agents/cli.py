@@ -135,6 +135,8 @@ def _optimal(args: argparse.Namespace) -> int:
             inclination_deg=math.degrees(elements.i),
             semi_major_axis_km=elements.a / 1e3,
             eccentricity=elements.e,
+            peak_dynamic_pressure_kpa=history.peak_dynamic_pressure_pa / 1e3,
+            peak_q_alpha_kpa_deg=math.degrees(history.peak_q_alpha_pa_rad) / 1e3,
             delta_v_mps={
                 "ideal": budget.ideal,
                 "gravity_loss": budget.gravity_loss,

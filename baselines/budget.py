@@ -33,6 +33,17 @@ class FlightHistory:
     dynamic_pressure_pa: np.ndarray
     mass_kg: np.ndarray
 
+    @property
+    def peak_dynamic_pressure_pa(self) -> float:
+        """Highest dynamic pressure, Pa."""
+        return float(np.max(self.dynamic_pressure_pa))
+
+    @property
+    def peak_q_alpha_pa_rad(self) -> float:
+        """Highest dynamic pressure times angle of attack, Pa rad (the aerodynamic load
+        index a load-relief limit, ``env.max_q_alpha_kpa_deg``, bounds)."""
+        return float(np.max(self.dynamic_pressure_pa * self.angle_of_attack_rad))
+
 
 @dataclass(frozen=True)
 class DeltaVBudget:

@@ -210,7 +210,7 @@ def peak_dynamic_pressure_pa(scenario: Scenario, solution: DirectSolution) -> fl
     history, _ = flight_history_and_budget(
         scenario, solution.times_s, solution.states, solution.directions
     )
-    return float(np.max(history.dynamic_pressure_pa))
+    return history.peak_dynamic_pressure_pa
 
 
 def solve_direct_from_state(

@@ -140,8 +140,8 @@ class AscentTask:
         if not terminate:
             violation = self.envelope_violated(self.spec.reward.envelope_breakup)
         self.failed = ops.logical_or(flight.crashed, violation)
-        burned_out = flight.event_done[self.last_burnout_event]
-        terminated = ops.logical_or(ops.logical_or(flight.cut_off, self.failed), burned_out)
+        last_stage_out = flight.event_done[self.last_burnout_event]
+        terminated = ops.logical_or(ops.logical_or(flight.cut_off, self.failed), last_stage_out)
         truncated = ops.logical_and(
             ops.logical_not(terminated), flight.t >= self.scenario.max_time_s - 1e-9
         )
@@ -162,11 +162,16 @@ class AscentTask:
             reward = reward - (cost if rows is None else ops.where(rows, cost, 0.0))
         if ops.any(done):
             errors = orbit_errors(flight, self.orbit)
-            short = ops.logical_and(
-                burned_out, ops.logical_not(ops.logical_or(flight.cut_off, self.failed))
+            burned_out_short = ops.logical_and(
+                last_stage_out, ops.logical_not(ops.logical_or(flight.cut_off, self.failed))
             )
             final = terminal_reward(
-                flight, self.spec.reward, self.failed, errors, self.tolerance_scale, short
+                flight,
+                self.spec.reward,
+                self.failed,
+                errors,
+                self.tolerance_scale,
+                burned_out_short,
             )
             reward = reward + ops.where(done, final, 0.0)
         return reward, terminated, truncated

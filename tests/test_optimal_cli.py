@@ -24,6 +24,8 @@ KEYS = {
     "inclination_deg",
     "semi_major_axis_km",
     "eccentricity",
+    "peak_dynamic_pressure_kpa",
+    "peak_q_alpha_kpa_deg",
     "delta_v_mps",
 }
 
@@ -71,6 +73,7 @@ def test_default_mission_direct_injects_within_tolerance(capsys):
     budget = report["delta_v_mps"]
     assert all(budget[k] > 0 for k in ("gravity_loss", "drag_loss", "steering_loss"))
     assert report["final_mass_kg"] > 395.5  # beats the tuned classic programme (demo)
+    assert 0.0 < report["peak_dynamic_pressure_kpa"] <= 100.0  # the mission file's limit
 
 
 def test_lunar_ascent_indirect(capsys):
