@@ -43,6 +43,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from .best_model import EVALUATIONS_FILE, BestModelCallback, best_figures
 from .provenance import write_provenance
+from .reference_starts import reference_flights
 from .run_tables import read_rows, truncate_rows
 from .vec_adapter import AscentSB3VecEnv
 
@@ -87,7 +88,12 @@ def tolerance_scale(spec: ExperimentSpec, progress: float) -> float:
 
 def make_training_env(spec: ExperimentSpec) -> VecMonitor | VecNormalize:
     """The batched env for training: the SB3 adapter, episode statistics, normalisation."""
-    venv = VecMonitor(AscentSB3VecEnv(spec.ppo.n_envs, spec), info_keywords=("is_success",))
+    copies = AscentSB3VecEnv(spec.ppo.n_envs, spec)
+    if spec.training.reference_start_fraction > 0:
+        copies.vector_env.set_reference_starts(
+            reference_flights(spec), spec.training.reference_start_fraction
+        )
+    venv = VecMonitor(copies, info_keywords=("is_success",))
     if spec.ppo.normalize:
         return VecNormalize(
             venv, norm_obs=True, norm_reward=spec.ppo.normalize_reward, gamma=spec.ppo.gamma

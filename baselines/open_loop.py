@@ -34,9 +34,9 @@ class OpenLoopOptimum:
 
 def pitch_action(task: Any, times_s: np.ndarray, pitch_rad: np.ndarray) -> np.ndarray:
     """The action commanding a pitch history's value (interpolated) at the middle of the
-    coming control step."""
-    t = float(task.flight.t) + 0.5 * task.dt
-    return task.action_for_pitch(float(np.interp(t, times_s, pitch_rad)))
+    coming control step (one per flight for a batched task)."""
+    pitch = np.interp(np.asarray(task.flight.t) + 0.5 * task.dt, times_s, pitch_rad)
+    return task.action_for_pitch(pitch if task.ops.is_array else float(pitch))
 
 
 @dataclass(frozen=True)

@@ -199,6 +199,12 @@ class TrainingSpec:
     curriculum: Literal["schedule", "success"] = "schedule"
     curriculum_success_rate: float = field(default=0.5, metadata=bounded(gt=0.0, le=1.0))
     curriculum_shrink: float = field(default=0.95, metadata=bounded(gt=0.0, lt=1.0))
+    #: Reference state initialisation: this fraction of the training episodes starts from
+    #: the Euler-Lagrange optimum's own flight at a whole control step drawn uniformly from
+    #: [0, ``reference_start_max_s``] s instead of the pad (the nominal vehicle, no wind).
+    #: Evaluation always starts from the pad. 0: off.
+    reference_start_fraction: float = field(default=0.0, metadata=bounded(ge=0.0, lt=1.0))
+    reference_start_max_s: float = field(default=100.0, metadata=bounded(gt=0.0))
 
 
 @dataclass(frozen=True)

@@ -104,6 +104,16 @@ class AscentTask:
         self.potential = np.array(self.potential, copy=True)
         self.potential[rows] = shaping_potential(self.flight, self.orbit)[rows]
 
+    def restart_from(self, rows: np.ndarray, source: AscentTask, source_rows: np.ndarray) -> None:
+        """Batch only: put the flights ``rows`` on the states of ``source``'s flights
+        ``source_rows`` (a batch of the same experiment), which they fly on from."""
+        self.flight.copy_rows(rows, source.flight, source_rows)
+        for name in ("last_pitch", "violated", "potential"):
+            values = np.array(getattr(self, name), copy=True)
+            values[rows] = np.asarray(getattr(source, name))[source_rows]
+            setattr(self, name, values)
+        self.orbit = orbit_summary(self.flight)
+
     def _per_flight(self, value: float) -> Any:
         return np.full(self.n, value) if self.ops.is_array else value
 
@@ -180,11 +190,16 @@ class AscentTask:
         """The angle the pitch action is measured from, rad (see ``EnvSpec.pitch_reference``)."""
         return self.flight.air_flight_path_angle() if self.actions.relative_to_air else 0.0
 
-    def action_for_pitch(self, pitch_rad: float) -> np.ndarray:
-        """Single env: the action that commands ``pitch_rad`` above the horizontal now
-        (clipped to the action space; a yaw action, if any, of zero offset)."""
-        command = float(np.clip(self.actions.command(pitch_rad, self.pitch_reference()), -1, 1))
-        return np.array([command, 0.0][: self.actions.size], dtype=np.float32)
+    def action_for_pitch(self, pitch_rad: Any) -> np.ndarray:
+        """The action that commands ``pitch_rad`` above the horizontal now (clipped to the
+        action space; a yaw action, if any, of zero offset); a batch takes one pitch per
+        flight and gives ``(n, size)`` actions."""
+        command = np.clip(self.actions.command(pitch_rad, self.pitch_reference()), -1, 1)
+        if not self.ops.is_array:
+            return np.array([float(command), 0.0][: self.actions.size], dtype=np.float32)
+        action = np.zeros((self.n, self.actions.size), dtype=np.float32)
+        action[:, 0] = command
+        return action
 
     def envelope_violated(self, factor: float = 1.0) -> Any:
         """Dynamic pressure or heat flux above ``factor`` x the mission's limits during the

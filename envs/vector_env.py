@@ -10,6 +10,10 @@ Copy ``i`` seeded with ``seed + i`` flies exactly as a single ``Ascent-v0`` seed
 observation with zero reward), or ``SAME_STEP`` (the reset observation is returned at once,
 the last one in ``info["final_obs"]`` and the final info in ``info["final_info"]``), as
 ``autoreset_mode`` chooses. Infos are batched as Gymnasium's own vector envs batch them.
+
+Training aid: :meth:`AscentVectorEnv.set_reference_starts` makes a fraction of the episodes
+start from states along a reference flight instead of the pad (reference state
+initialisation, Peng et al., "DeepMimic", ACM TOG 37(4), 2018).
 """
 
 from __future__ import annotations
@@ -62,6 +66,19 @@ class AscentVectorEnv(VectorEnv):
         self.render_mode = None
         self._rngs: list[np.random.Generator] = []
         self._pending_reset = np.zeros(num_envs, dtype=bool)
+        self._reference: tuple[AscentTask, float] | None = None
+
+    def set_reference_starts(self, source: AscentTask, fraction: float) -> None:
+        """From the next (re)start on, each episode starts with probability ``fraction``
+        from one of the flights of the batch ``source`` (same experiment), picked
+        uniformly, instead of the launch state. Both draws come from the copy's own seeded
+        generator. The flights taken over fly ``source``'s vehicle (its dispersion draws,
+        if any)."""
+        if not 0.0 <= fraction < 1.0:
+            raise ValueError(f"reference-start fraction must be in [0, 1), got {fraction}")
+        if source.spec.vehicle != self.task.spec.vehicle or source.n < 1:
+            raise ValueError("reference starts need a batch of flights of the same vehicle")
+        self._reference = (source, fraction)
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         """Start all copies; an int ``seed`` seeds copy ``i`` with ``seed + i``."""
@@ -75,6 +92,7 @@ class AscentVectorEnv(VectorEnv):
                 raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         self.task.start(self._rngs)
+        self._start_from_reference(np.arange(self.num_envs))
         self._pending_reset[:] = False
         return self.task.observation(), {}
 
@@ -89,7 +107,7 @@ class AscentVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             restart = np.flatnonzero(self._pending_reset)
             if restart.size:
-                task.restart(restart, [self._rngs[i] for i in restart])
+                self._restart(restart)
             infos = {**final, **_masked({"time_s": task.flight.t}, np.ones(self.num_envs, bool))}
             self._pending_reset = done
         else:
@@ -105,10 +123,27 @@ class AscentVectorEnv(VectorEnv):
                     "final_info": final,
                     "_final_info": done,
                 }
-                restart = np.flatnonzero(done)
-                task.restart(restart, [self._rngs[i] for i in restart])
+                self._restart(np.flatnonzero(done))
             infos.update(_masked({"time_s": task.flight.t}, np.ones(self.num_envs, bool)))
         return task.observation(), rewards.astype(np.float64), terminated, truncated, infos
+
+    def _restart(self, rows: np.ndarray) -> None:
+        self.task.restart(rows, [self._rngs[i] for i in rows])
+        self._start_from_reference(rows)
+
+    def _start_from_reference(self, rows: np.ndarray) -> None:
+        """Move some of the just (re)started copies ``rows`` onto reference states."""
+        if self._reference is None:
+            return
+        source, fraction = self._reference
+        picks = [
+            (int(i), int(self._rngs[i].integers(source.n)))
+            for i in rows
+            if self._rngs[i].random() < fraction
+        ]
+        if picks:
+            targets, sources = (np.array(column) for column in zip(*picks, strict=True))
+            self.task.restart_from(targets, source, sources)
 
     def _final_infos(self, done: np.ndarray) -> dict[str, Any]:
         """The single env's final ``info`` for the copies in ``done``, batched the way

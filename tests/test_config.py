@@ -429,6 +429,11 @@ def test_parse_override_strips_spaces_around_the_equals_sign():
         ("env.control_step_s=fast", "env.control_step_s", r"number"),
         ("env.no_such_key=1", "env.no_such_key", r"unknown"),
         ("env.pitch_min_deg=95", "env.pitch_min_deg", r"at most"),
+        (
+            "training.reference_start_fraction=1.0",
+            "training.reference_start_fraction",
+            r"less than",
+        ),
     ],
 )
 def test_bad_override_is_reported(files, override, key, reason):

@@ -205,22 +205,29 @@ class Flight:
         fresh = Flight.__new__(Flight)
         fresh.__dict__.update(self.__dict__)
         fresh.start(vehicles, winds)
+        self.copy_rows(rows, fresh, np.arange(len(rows)))
+
+    def copy_rows(self, rows: np.ndarray, source: Flight, source_rows: np.ndarray) -> None:
+        """Batch only: put the flights ``rows`` (indices) on the states of ``source``'s
+        flights ``source_rows`` (a batch of the same scenario): state, time, events and
+        vehicle parameters, so they fly on exactly as those flights would."""
         for name in _PER_FLIGHT:
-            mine, new = getattr(self, name), getattr(fresh, name)
+            mine, new = getattr(self, name), getattr(source, name)
             if isinstance(mine, list):
                 for k, value in enumerate(new):
-                    mine[k] = _scattered(mine[k], rows, value)
+                    mine[k] = _scattered(mine[k], rows, np.asarray(value)[source_rows])
             else:
-                setattr(self, name, _scattered(mine, rows, new))
+                setattr(self, name, _scattered(mine, rows, np.asarray(new)[source_rows]))
         for name in _PARAMS:
-            mine, new = getattr(self.params, name), getattr(fresh.params, name)
+            mine, new = getattr(self.params, name), getattr(source.params, name)
             if isinstance(mine, list):
                 for k, value in enumerate(new):
-                    mine[k] = _scattered(mine[k], rows, value)
+                    mine[k] = _scattered(mine[k], rows, np.asarray(value)[source_rows])
             else:
-                setattr(self.params, name, _scattered(mine, rows, new))
-        for row, areas in zip(rows, fresh.reference_areas, strict=True):
-            self.reference_areas[row] = areas
+                setattr(self.params, name, _scattered(mine, rows, np.asarray(new)[source_rows]))
+        for row, source_row in zip(rows, source_rows, strict=True):
+            self.reference_areas[row] = source.reference_areas[source_row]
+        self._event_values = (None, {})
 
     def _per_flight(self, values: list) -> Any:
         if self.ops.is_array:
@@ -592,7 +599,7 @@ class Flight:
         return s_high * h, y_try
 
 
-#: Per-flight attributes of :class:`Flight` (arrays in a batch), for :meth:`Flight.restart`.
+#: Per-flight attributes of :class:`Flight` (arrays in a batch), for :meth:`Flight.copy_rows`.
 _PER_FLIGHT = (
     "event_time",
     "dry_mass",
