@@ -10,9 +10,6 @@ Issue 4's nominal targets, evaluated deterministically: perigee and apogee withi
 optimum (the indirect method's, which the evaluator uses) of at most 50 m/s. The shipped
 ``best/figures.json`` must also be what the policy flies today (same config, same seed,
 same figures).
-
-The delta-v target is not met by the shipped policy; that test is a strict ``xfail``, so
-it turns into a failure the day a policy that meets it is shipped without updating it.
 """
 
 from __future__ import annotations
@@ -73,11 +70,6 @@ def test_it_meets_the_nominal_inclination_target(nominal):
     assert abs(figures["inclination_deg"] - 40.0) <= 0.1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met: the shipped policy keeps 449.5 kg against the optimum's 479.0 kg, a "
-    "delta-v gap of 196.0 m/s (target 50); see the README's PPO section.",
-)
 def test_its_delta_v_gap_to_the_optimum_is_at_most_50_mps(nominal):
     _, figures = nominal
     assert figures["dv_gap_mps"] <= 50.0
