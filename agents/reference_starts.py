@@ -31,9 +31,9 @@ def reference_flights(spec: ExperimentSpec) -> AscentTask:
         task.step(pitch_action(task, replay.times_s, replay.pitch_rad), flight_index > k)
     ended = np.asarray(task.flight.cut_off | task.flight.crashed) | np.asarray(task.violated)
     if ended.any():
+        at_s = float(task.flight.t[int(np.argmax(ended))])
         raise ValueError(
             f"training.reference_start_max_s = {spec.training.reference_start_max_s} s: the "
-            f"optimum's replay has ended or left the envelope by "
-            f"{int(np.argmax(ended)) * spec.env.control_step_s:g} s"
+            f"optimum's replay has ended or left the envelope at {at_s:.1f} s"
         )
     return task

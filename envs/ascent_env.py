@@ -88,7 +88,10 @@ class AscentEnv(gym.Env):
     At rest on the rotating Earth at the launch site (or at the carrier's altitude, speed
     and heading for an air launch), full mass, first stage and the boosters lit at t = 0.
     With ``dispersions.enabled`` the thrust and Isp of every group, dry mass, drag,
-    density and a wind profile are drawn from the seeded ``np_random``.
+    density and a wind profile are drawn from the seeded ``np_random``. For training,
+    :meth:`AscentVectorEnv.set_reference_starts
+    <ascentgym.envs.vector_env.AscentVectorEnv.set_reference_starts>` starts a fraction of
+    the batched episodes on the states of a reference flight instead.
 
     ## Episode End
     Terminated on engine cutoff (orbital energy reaches the target's), last-stage burnout,

@@ -111,10 +111,11 @@ def test_training_env_starts_some_copies_on_the_optimum(spec):
     venv.seed(4)
     venv.reset()
     assert np.any(venv.venv.venv.vector_env.task.flight.t > 0.0)
-    default = make_training_env(load_experiment("experiments/imaging_500km_40deg.toml"))
-    default.seed(4)
-    default.reset()
-    assert np.all(default.venv.venv.vector_env.task.flight.t == 0.0)
+    off = load_experiment(None, ["training.reference_start_fraction=0"])
+    from_pad = make_training_env(replace(off, ppo=replace(off.ppo, n_envs=16)))
+    from_pad.seed(4)
+    from_pad.reset()
+    assert np.all(from_pad.venv.venv.vector_env.task.flight.t == 0.0)
 
 
 def test_reference_starts_reject_a_bad_fraction(spec, source):
@@ -122,3 +123,11 @@ def test_reference_starts_reject_a_bad_fraction(spec, source):
     for fraction in (-0.1, 1.0):
         with pytest.raises(ValueError, match="fraction"):
             env.set_reference_starts(source, fraction)
+
+
+def test_starts_past_the_optimum_s_cutoff_are_an_error(spec):
+    """The optimum's replay cuts off at 386.0 s on the default mission: a start window
+    past it names the key and the time."""
+    past = replace(spec, training=replace(spec.training, reference_start_max_s=390.0))
+    with pytest.raises(ValueError, match=r"reference_start_max_s = 390.0 s.*ended.* at 386.0 s"):
+        reference_flights(past)
