@@ -94,7 +94,15 @@ def plot_learning_curve(
     steps = [row["timesteps"] for row in curve]
     ax_return.plot(steps, [row["mean_return"] for row in curve])
     ax_return.set(xlabel="env steps", ylabel="mean episode return (last 100)")
-    ax_success.plot(steps, [row["success_rate"] for row in curve])
+    ax_success.plot(steps, [row["success_rate"] for row in curve], label="all episodes")
+    if "launch_start_success_rate" in curve[0]:  # absent in curves of older runs
+        ax_success.plot(
+            steps,
+            [row["launch_start_success_rate"] for row in curve],
+            lw=0.8,
+            label="from the launch state",
+        )
+        ax_success.legend(fontsize=8)
     ax_success.set(xlabel="env steps", ylabel="success rate (mission tolerances)", ylim=(0, 1))
     if evaluations:
         ax_mass = axes[2]

@@ -7,7 +7,8 @@ A run lives in ``runs/<experiment>/<seed>-<utc time>/``::
     checkpoint/          the latest model.zip, vecnormalize.pkl and state.json
     model.zip            the final model (and vecnormalize.pkl beside it)
     learning_curve.csv   one row per rollout: steps, episodes, mean return, success rate,
-                         final mass and how the episodes ended (cutoff, crash, envelope)
+                         final mass, how the episodes ended (cutoff, crash, envelope) and
+                         the success rate of those that began at the launch state
     tensorboard/         SB3's TensorBoard logs
     metrics.json         training time, env-steps/s and the deterministic evaluation
     evaluations.csv      with ``training.eval_every_steps``: the nominal flight every N steps
@@ -63,6 +64,10 @@ CURVE_FIELDS = (
     "cutoff_rate",
     "crash_rate",
     "envelope_violation_rate",
+    # The episodes that began at the launch state, not on a reference start
+    # (training.reference_start_fraction): how many, and their success rate.
+    "launch_start_episodes",
+    "launch_start_success_rate",
 )
 
 
@@ -176,6 +181,7 @@ class RunCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         episodes, self._episodes = self._episodes, []
+        from_launch = [e for e in episodes if e["start_time_s"] == 0.0]
         buffer = self.model.ep_info_buffer
         row = {
             "timesteps": self.num_timesteps,
@@ -187,6 +193,8 @@ class RunCallback(BaseCallback):
             "cutoff_rate": _mean(e["cut_off"] for e in episodes),
             "crash_rate": _mean(e["crashed"] for e in episodes),
             "envelope_violation_rate": _mean(e["envelope_violated"] for e in episodes),
+            "launch_start_episodes": len(from_launch),
+            "launch_start_success_rate": _mean(e["is_success"] for e in from_launch),
         }
         append_curve(self.run_dir, row)
         self.logger.record("rollout/success_rate_mission_tolerance", row["success_rate"])

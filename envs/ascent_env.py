@@ -100,7 +100,8 @@ class AscentEnv(gym.Env):
     Truncated at ``ascent.max_time_s``. The final ``info`` holds the injection
     ``elements`` (a, e, i, raan, argp, nu), ``perigee_altitude_m``,
     ``apogee_altitude_m``, ``inclination_rad``, their ``*_error_*`` to the target,
-    ``final_mass_kg``, ``envelope_violated`` (a limit exceeded at any time) and
+    ``final_mass_kg``, ``start_time_s`` (0, or where a reference start began the episode),
+    ``envelope_violated`` (a limit exceeded at any time) and
     ``is_success`` (all errors inside the mission's tolerances, no crash, no violation)
     and ``is_success_widened`` (the same at the reward's tolerances, which a training
     curriculum widens by ``tolerance_scale``).

@@ -86,6 +86,8 @@ class AscentTask:
         """Start every flight; one generator per flight draws its dispersions."""
         vehicles, winds = self._draws(rngs)
         self.flight.start(vehicles, winds)
+        #: Time (s) each flight's episode began at: 0 from the launch state.
+        self.start_time_s = self._per_flight(0.0)
         self.last_pitch = self._per_flight(0.5 * math.pi)
         #: True once a flight has exceeded the dynamic-pressure or heat-flux limit.
         self.violated = np.zeros(self.n, dtype=bool) if self.ops.is_array else False
@@ -96,6 +98,8 @@ class AscentTask:
         """Batch only: start the flights ``rows`` anew."""
         vehicles, winds = self._draws(rngs)
         self.flight.restart(rows, vehicles, winds)
+        self.start_time_s = np.array(self.start_time_s, copy=True)
+        self.start_time_s[rows] = 0.0
         self.last_pitch = np.array(self.last_pitch, copy=True)
         self.last_pitch[rows] = 0.5 * math.pi
         self.violated = np.array(self.violated, copy=True)
@@ -108,6 +112,8 @@ class AscentTask:
         """Batch only: put the flights ``rows`` on the states of ``source``'s flights
         ``source_rows`` (a batch of the same experiment), which they fly on from."""
         self.flight.copy_rows(rows, source.flight, source_rows)
+        self.start_time_s = np.array(self.start_time_s, copy=True)
+        self.start_time_s[rows] = np.asarray(source.flight.t)[source_rows]
         for name in ("last_pitch", "violated", "potential"):
             values = np.array(getattr(self, name), copy=True)
             values[rows] = np.asarray(getattr(source, name))[source_rows]
@@ -229,6 +235,7 @@ class AscentTask:
             **errors,
             "final_mass_kg": f.y[..., 6],
             "time_s": f.t,
+            "start_time_s": self.start_time_s,
             "cut_off": f.cut_off,
             "crashed": f.crashed,
             "envelope_violated": self.violated,

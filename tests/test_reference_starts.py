@@ -69,6 +69,7 @@ def test_flights_started_on_the_optimum_fly_on_as_its_replay_from_the_pad(spec, 
     assert np.count_nonzero(start_times > 0.0) >= 4  # the seed gives several taken over
     final_mass = np.full(12, np.nan)
     apogee = np.full(12, np.nan)
+    began = np.full(12, np.nan)
     while np.isnan(final_mass).any():
         _, _, terminated, truncated, info = env.step(
             pitch_action(env.task, replay.times_s, replay.pitch_rad)
@@ -76,8 +77,11 @@ def test_flights_started_on_the_optimum_fly_on_as_its_replay_from_the_pad(spec, 
         for i in np.flatnonzero((terminated | truncated) & np.isnan(final_mass)):
             final_mass[i] = info["final_info"]["final_mass_kg"][i]
             apogee[i] = info["final_info"]["apogee_altitude_m"][i]
+            began[i] = info["final_info"]["start_time_s"][i]
     np.testing.assert_allclose(final_mass, from_pad["final_mass_kg"], rtol=0, atol=1e-6)
     np.testing.assert_allclose(apogee, from_pad["apogee_altitude_m"], rtol=0, atol=1e-3)
+    np.testing.assert_array_equal(began, start_times)  # the final info says where
+    assert from_pad["start_time_s"] == 0.0
 
 
 def test_reference_start_draws_follow_the_seed(spec, source):

@@ -263,9 +263,12 @@ def test_gsde_settings_reach_the_ppo_model(tmp_path):
         load_experiment(None, ["ppo.sde_sample_freq=-2"])
 
 
-def _ended(cut_off: bool, crashed: bool, violated: bool, widened: bool = False) -> dict:
+def _ended(
+    cut_off: bool, crashed: bool, violated: bool, widened: bool = False, start_s: float = 0.0
+) -> dict:
     """A finished episode's info, as the adapter passes it to the callbacks."""
     return {
+        "start_time_s": start_s,
         "is_success": cut_off and not violated,
         "is_success_widened": widened,
         "final_mass_kg": 400.0,
@@ -294,14 +297,22 @@ def test_learning_curve_counts_how_the_episodes_ended(tmp_path):
 
     _rollout(
         RunCallback(_tiny(), tmp_path),
-        [_ended(True, False, False), _ended(True, False, True), _ended(False, True, True), {}],
+        [
+            _ended(True, False, False),
+            _ended(True, False, True),
+            _ended(False, True, True),
+            _ended(True, False, False, start_s=120.0),  # a reference start
+            {},
+        ],
     )
     (row,) = read_curve(tmp_path)
-    assert row["episodes"] == 3
-    assert row["cutoff_rate"] == pytest.approx(2 / 3)
-    assert row["crash_rate"] == pytest.approx(1 / 3)
-    assert row["envelope_violation_rate"] == pytest.approx(2 / 3)
-    assert row["success_rate"] == pytest.approx(1 / 3)
+    assert row["episodes"] == 4
+    assert row["launch_start_episodes"] == 3
+    assert row["launch_start_success_rate"] == pytest.approx(1 / 3)
+    assert row["success_rate"] == pytest.approx(2 / 4)
+    assert row["cutoff_rate"] == pytest.approx(3 / 4)
+    assert row["crash_rate"] == pytest.approx(1 / 4)
+    assert row["envelope_violation_rate"] == pytest.approx(2 / 4)
 
 
 def test_a_curve_from_an_older_run_keeps_its_columns_on_resume(tmp_path):
