@@ -79,6 +79,26 @@ def mass_to_go_table(results: dict[str, dict[str, Any]]) -> str:
     return "\n".join([head, rule, *rows])
 
 
+#: Rollouts pooled per point of the learning curve's success rates (a rollout of the
+#: default experiment ends 10-20 episodes).
+POOLED_ROLLOUTS = 20
+
+
+def pooled_rate(curve: list[dict[str, float]], rate: str, count: str) -> list[float]:
+    """The success rate ``rate`` over the episodes of the last :data:`POOLED_ROLLOUTS`
+    rollouts at each row (each rollout weighted by its ``count`` of episodes; NaN while
+    there are none)."""
+    rates = [0.0 if row[count] == 0 else row[rate] for row in curve]
+    counts = [row[count] for row in curve]
+    pooled = []
+    for end in range(1, len(curve) + 1):
+        start = max(0, end - POOLED_ROLLOUTS)
+        episodes = sum(counts[start:end])
+        hits = sum(r * n for r, n in zip(rates[start:end], counts[start:end], strict=True))
+        pooled.append(hits / episodes if episodes else math.nan)
+    return pooled
+
+
 def plot_learning_curve(
     curve: list[dict[str, float]],
     path: Path,
@@ -94,16 +114,19 @@ def plot_learning_curve(
     steps = [row["timesteps"] for row in curve]
     ax_return.plot(steps, [row["mean_return"] for row in curve])
     ax_return.set(xlabel="env steps", ylabel="mean episode return (last 100)")
-    ax_success.plot(steps, [row["success_rate"] for row in curve], label="all episodes")
+    rates = [("success_rate", "episodes", "all episodes")]
     if "launch_start_success_rate" in curve[0]:  # absent in curves of older runs
-        ax_success.plot(
-            steps,
-            [row["launch_start_success_rate"] for row in curve],
-            lw=0.8,
-            label="from the launch state",
+        rates.append(
+            ("launch_start_success_rate", "launch_start_episodes", "from the launch state")
         )
-        ax_success.legend(fontsize=8)
-    ax_success.set(xlabel="env steps", ylabel="success rate (mission tolerances)", ylim=(0, 1))
+    for rate, count, label in rates:
+        ax_success.plot(steps, pooled_rate(curve, rate, count), label=label)
+    ax_success.legend(fontsize=8)
+    ax_success.set(
+        xlabel="env steps",
+        ylabel=f"success rate, last {POOLED_ROLLOUTS} rollouts",
+        ylim=(0, 1),
+    )
     if evaluations:
         ax_mass = axes[2]
         hits = [e for e in evaluations if e["success"]]

@@ -377,3 +377,14 @@ def test_a_resumed_run_continues_from_its_saved_curriculum_scale(tmp_path):
     curve = read_curve(run_dir)
     assert [row["tolerance_scale"] for row in curve] == [4.0, 4.0, 4.0, 4.0, 2.5]
     assert json.loads(state_file.read_text())["tolerance_scale"] == 2.5
+
+
+def test_pooled_success_rate_weights_rollouts_by_their_episodes():
+    from ascentgym.agents.report import POOLED_ROLLOUTS, pooled_rate
+
+    curve = [{"rate": 1.0, "n": 1}, {"rate": 0.0, "n": 3}, {"rate": math.nan, "n": 0}]
+    assert pooled_rate(curve, "rate", "n") == [1.0, 0.25, 0.25]
+    assert math.isnan(pooled_rate([{"rate": math.nan, "n": 0}], "rate", "n")[0])
+    # The window: once POOLED_ROLLOUTS later rollouts are in, the first drops out.
+    later = [{"rate": 0.5, "n": 2}] * POOLED_ROLLOUTS
+    assert pooled_rate([{"rate": 1.0, "n": 2}, *later], "rate", "n")[-1] == 0.5
