@@ -98,27 +98,26 @@ class AscentTask:
         """Batch only: start the flights ``rows`` anew."""
         vehicles, winds = self._draws(rngs)
         self.flight.restart(rows, vehicles, winds)
-        self.start_time_s = np.array(self.start_time_s, copy=True)
-        self.start_time_s[rows] = 0.0
-        self.last_pitch = np.array(self.last_pitch, copy=True)
-        self.last_pitch[rows] = 0.5 * math.pi
-        self.violated = np.array(self.violated, copy=True)
-        self.violated[rows] = False
         self.orbit = orbit_summary(self.flight)
-        self.potential = np.array(self.potential, copy=True)
-        self.potential[rows] = shaping_potential(self.flight, self.orbit)[rows]
+        self._set_rows("start_time_s", rows, 0.0)
+        self._set_rows("last_pitch", rows, 0.5 * math.pi)
+        self._set_rows("violated", rows, False)
+        self._set_rows("potential", rows, shaping_potential(self.flight, self.orbit)[rows])
 
     def restart_from(self, rows: np.ndarray, source: AscentTask, source_rows: np.ndarray) -> None:
         """Batch only: put the flights ``rows`` on the states of ``source``'s flights
         ``source_rows`` (a batch of the same experiment), which they fly on from."""
         self.flight.copy_rows(rows, source.flight, source_rows)
-        self.start_time_s = np.array(self.start_time_s, copy=True)
-        self.start_time_s[rows] = np.asarray(source.flight.t)[source_rows]
-        for name in ("last_pitch", "violated", "potential"):
-            values = np.array(getattr(self, name), copy=True)
-            values[rows] = np.asarray(getattr(source, name))[source_rows]
-            setattr(self, name, values)
         self.orbit = orbit_summary(self.flight)
+        self._set_rows("start_time_s", rows, np.asarray(source.flight.t)[source_rows])
+        for name in ("last_pitch", "violated", "potential"):
+            self._set_rows(name, rows, np.asarray(getattr(source, name))[source_rows])
+
+    def _set_rows(self, name: str, rows: np.ndarray, values: Any) -> None:
+        """``self.name[rows] = values`` on a copy of the per-flight array."""
+        array = np.array(getattr(self, name), copy=True)
+        array[rows] = values
+        setattr(self, name, array)
 
     def _per_flight(self, value: float) -> Any:
         return np.full(self.n, value) if self.ops.is_array else value

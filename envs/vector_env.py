@@ -92,7 +92,9 @@ class AscentVectorEnv(VectorEnv):
                 raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         self.task.start(self._rngs)
-        self._start_from_reference(np.arange(self.num_envs))
+        taken, sources = self._reference_picks(np.arange(self.num_envs))
+        if taken.size:
+            self.task.restart_from(taken, self._reference[0], sources)
         self._pending_reset[:] = False
         return self.task.observation(), {}
 
@@ -128,22 +130,27 @@ class AscentVectorEnv(VectorEnv):
         return task.observation(), rewards.astype(np.float64), terminated, truncated, infos
 
     def _restart(self, rows: np.ndarray) -> None:
-        self.task.restart(rows, [self._rngs[i] for i in rows])
-        self._start_from_reference(rows)
+        """Start the copies ``rows`` anew: from the launch state, or on a reference state."""
+        taken, sources = self._reference_picks(rows)
+        from_launch = np.setdiff1d(rows, taken)
+        if from_launch.size:
+            self.task.restart(from_launch, [self._rngs[i] for i in from_launch])
+        if taken.size:
+            self.task.restart_from(taken, self._reference[0], sources)
 
-    def _start_from_reference(self, rows: np.ndarray) -> None:
-        """Move some of the just (re)started copies ``rows`` onto reference states."""
+    def _reference_picks(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The copies of ``rows`` that start on a reference state, and the source flight
+        each starts on (both empty without reference starts)."""
         if self._reference is None:
-            return
+            return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
         source, fraction = self._reference
         picks = [
             (int(i), int(self._rngs[i].integers(source.n)))
             for i in rows
             if self._rngs[i].random() < fraction
         ]
-        if picks:
-            targets, sources = (np.array(column) for column in zip(*picks, strict=True))
-            self.task.restart_from(targets, source, sources)
+        taken = np.array([i for i, _ in picks], dtype=int)
+        return taken, np.array([k for _, k in picks], dtype=int)
 
     def _final_infos(self, done: np.ndarray) -> dict[str, Any]:
         """The single env's final ``info`` for the copies in ``done``, batched the way

@@ -211,20 +211,8 @@ class Flight:
         """Batch only: put the flights ``rows`` (indices) on the states of ``source``'s
         flights ``source_rows`` (a batch of the same scenario): state, time, events and
         vehicle parameters, so they fly on exactly as those flights would."""
-        for name in _PER_FLIGHT:
-            mine, new = getattr(self, name), getattr(source, name)
-            if isinstance(mine, list):
-                for k, value in enumerate(new):
-                    mine[k] = _scattered(mine[k], rows, np.asarray(value)[source_rows])
-            else:
-                setattr(self, name, _scattered(mine, rows, np.asarray(new)[source_rows]))
-        for name in _PARAMS:
-            mine, new = getattr(self.params, name), getattr(source.params, name)
-            if isinstance(mine, list):
-                for k, value in enumerate(new):
-                    mine[k] = _scattered(mine[k], rows, np.asarray(value)[source_rows])
-            else:
-                setattr(self.params, name, _scattered(mine, rows, np.asarray(new)[source_rows]))
+        _copy_rows(self, source, _PER_FLIGHT, rows, source_rows)
+        _copy_rows(self.params, source.params, _PARAMS, rows, source_rows)
         for row, source_row in zip(rows, source_rows, strict=True):
             self.reference_areas[row] = source.reference_areas[source_row]
         self._event_values = (None, {})
@@ -619,6 +607,20 @@ _PER_FLIGHT = (
     "max_heat_flux",
 )
 _PARAMS = tuple(f.name for f in fields(FlightParams))
+
+
+def _copy_rows(
+    target: Any, source: Any, names: tuple[str, ...], rows: np.ndarray, source_rows: np.ndarray
+) -> None:
+    """``target.name[rows] = source.name[source_rows]`` for each attribute in ``names``
+    (per-flight arrays, or lists of them), on copies (the arrays may be shared)."""
+    for name in names:
+        mine, theirs = getattr(target, name), getattr(source, name)
+        if isinstance(mine, list):
+            for k, value in enumerate(theirs):
+                mine[k] = _scattered(mine[k], rows, np.asarray(value)[source_rows])
+        else:
+            setattr(target, name, _scattered(mine, rows, np.asarray(theirs)[source_rows]))
 
 
 def _scattered(target: np.ndarray, rows: np.ndarray, values: np.ndarray) -> np.ndarray:
