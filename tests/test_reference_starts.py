@@ -135,3 +135,22 @@ def test_starts_past_the_optimum_s_cutoff_are_an_error(spec):
     past = replace(spec, training=replace(spec.training, reference_start_max_s=390.0))
     with pytest.raises(ValueError, match=r"reference_start_max_s = 390.0 s.*ended.* at 386.0 s"):
         reference_flights(past)
+
+
+def test_copies_taken_over_fly_the_reference_vehicle_under_dispersions(spec, source):
+    """With dispersions on, copies started from the pad draw their own vehicle; copies
+    taken over fly the reference flight's nominal one (AscentVectorEnv docstring)."""
+    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+    env = AscentVectorEnv(64, dispersed, autoreset_mode=AutoresetMode.SAME_STEP)
+    env.set_reference_starts(source, FRACTION)
+    env.reset(seed=9)
+    env.task.flight.crashed[:] = True
+    env.step(np.zeros((64, 1)))  # every copy restarts, through both paths
+    thrust = env.task.flight.params.thrust_vac_n[0]
+    nominal = source.flight.params.thrust_vac_n[0][0]
+    # (A copy that draws the source's flight 0 starts at 0 s with the nominal vehicle;
+    # seed 9 draws none.)
+    taken = env.task.start_time_s > 0.0
+    assert taken.any() and (~taken).any()
+    np.testing.assert_array_equal(thrust[taken], nominal)
+    assert np.all(thrust[~taken] != nominal)
