@@ -47,8 +47,18 @@ IMITATION_SEED = 3_000_000
 #: Behaviour-cloning optimiser: Adam at this rate, minibatches of this size.
 CLONING_LEARNING_RATE = 1e-3
 CLONING_BATCH = 512
+#: Demonstrations and expert labels keep the dynamic pressure below this fraction of the
+#: mission's limit: the optimum carries no q limit, peaks at 82-100 % of it over the draws
+#: (91 % nominally), and a student that flies like it on the densest draws breaks the limit.
+Q_MARGIN = 0.93
+#: The DAgger expert re-plans each flight's own optimum from the state flown this often,
+#: s, so that its label answers the state the student is in, not where its last plan was.
+EXPERT_REPLAN_INTERVAL_S = 5.0
+#: ... and stops after this many failed re-plans in a row: the student has flown where the
+#: target is out of reach, and its labels there are the last plan's.
+EXPERT_MAX_FAILED_REPLANS = 2
 #: Part of the demonstrations' cache key: raised whenever they change for the same spec.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: A run folder's record of its warm start.
 FIGURES_FILE = "imitation.json"
 
@@ -103,6 +113,7 @@ def demonstrations(spec: ExperimentSpec, flights: int, progress: bool = True) ->
     task = AscentTask(dispersed, batch=len(seeds))
     task.start([seeding.np_random(s)[0] for s in seeds])
     flying = np.ones(len(seeds), dtype=bool)
+    peak_q_pa = np.zeros(len(seeds))
     observations, actions, rows = [], [], []
     while flying.any():
         middle = np.asarray(task.flight.t) + 0.5 * task.dt
@@ -114,12 +125,18 @@ def demonstrations(spec: ExperimentSpec, flights: int, progress: bool = True) ->
         actions.append(action[flying])
         rows.append(np.flatnonzero(flying))
         _, terminated, truncated = task.step(action, flying)
+        peak_q_pa = np.where(
+            flying, np.maximum(peak_q_pa, task.flight.max_dynamic_pressure), peak_q_pa
+        )
         flying &= ~np.asarray(terminated | truncated)
     finals = {key: np.asarray(value) for key, value in task.final_values().items()}
+    finals["peak_dynamic_pressure_pa"] = peak_q_pa
     flight_of_row = np.concatenate(rows)
-    # Only flights that reach the orbit inside the envelope teach: the optimum carries no
-    # dynamic-pressure limit, and on ~3 % of draws it breaks 100 kPa at ~40 s.
-    kept = finals["is_success"][flight_of_row]
+    # Only flights that reach the orbit with q below Q_MARGIN of the limit teach: the
+    # optimum carries no dynamic-pressure limit; the DAgger expert's labels, which keep
+    # the margin, teach the denser draws.
+    inside = peak_q_pa <= Q_MARGIN * task.scenario.max_dynamic_pressure_pa
+    kept = (finals["is_success"] & inside)[flight_of_row]
     return Demonstrations(
         np.concatenate(observations)[kept],
         np.concatenate(actions)[kept],
@@ -198,25 +215,47 @@ def expert_labels(
     spec: ExperimentSpec, model: PPO, env: Any, seeds: list[int], progress: bool = True
 ) -> tuple[np.ndarray, np.ndarray]:
     """One DAgger round: ``model`` (deterministic, normalised by ``env``'s statistics) flies
-    the dispersed draw of each seed, labelled by the closed-loop optimum
-    (:class:`~ascentgym.baselines.guidance.closed_loop.ClosedLoopOptimum`, re-planning
-    from the flight's true state on the nominal model, as it flies in the harness)."""
+    the dispersed draw of each seed, and every state it visits is labelled by that flight's
+    own optimum re-planned from the state flown (:func:`draw_expert`)."""
     from ascentgym.agents.evaluate import make_env, reference_optimum
     from ascentgym.agents.ppo_policy import PPOGuidance
-    from ascentgym.baselines.guidance.closed_loop import ClosedLoopOptimum
     from ascentgym.baselines.guidance.policy import fly
 
     normalizer = env if isinstance(env, VecNormalize) else None
-    law = ExpertLabels(
-        PPOGuidance(model, normalizer),
-        ClosedLoopOptimum(initial=reference_optimum(spec).shooting),
-        [],
-        [],
-    )
+    student = PPOGuidance(model, normalizer)
+    reference = reference_optimum(spec)
+    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
     flown = make_env(spec, dispersions=True)
+    observations: list[np.ndarray] = []
+    labels: list[np.ndarray] = []
     for seed in tqdm(seeds, desc="expert labels", unit="flight", disable=not progress):
-        fly(flown, law, seed=seed)
-    return np.stack(law.observations), np.stack(law.labels)
+        expert = draw_expert(dispersed, reference, seed)
+        if expert is not None:  # a draw no method solves labels nothing
+            fly(flown, ExpertLabels(student, expert, observations, labels), seed=seed)
+    return np.stack(observations), np.stack(labels)
+
+
+def draw_expert(dispersed: ExperimentSpec, reference: Any, seed: int) -> Any:
+    """The DAgger expert of the draw ``seed``: the closed-loop optimum
+    (:class:`~ascentgym.baselines.guidance.closed_loop.ClosedLoopOptimum`) planning on the
+    draw's own vehicle and air in calm air (the costates carry no wind; the flown state
+    carries it), from that draw's own optimum, every :data:`EXPERT_REPLAN_INTERVAL_S`,
+    with q below :data:`Q_MARGIN` of the limit, until :data:`EXPERT_MAX_FAILED_REPLANS`
+    fail in a row; None when the draw's optimum is not solved. ``reference``: the nominal
+    optimum (:func:`~ascentgym.agents.evaluate.reference_optimum`)."""
+    from ascentgym.baselines.guidance.closed_loop import ClosedLoopOptimum
+
+    draw = flight_scenario(dispersed, reference.scenario, seed)
+    _, solution, _, _ = flight_solution(reference.shooting, draw)
+    if solution is None:
+        return None
+    return ClosedLoopOptimum(
+        replan_interval_s=EXPERT_REPLAN_INTERVAL_S,
+        initial=solution,
+        q_margin=Q_MARGIN,
+        model=replace(draw, wind=reference.scenario.wind),
+        max_failed_replans=EXPERT_MAX_FAILED_REPLANS,
+    )
 
 
 def clone(

@@ -14,14 +14,21 @@ from __future__ import annotations
 import ascentgym.envs.registration  # noqa: F401  (registers the envs)
 import gymnasium as gym
 import pytest
-from ascentgym.baselines.guidance.closed_loop import ClosedLoopOptimum, plan_command_range
+from ascentgym.baselines.guidance.closed_loop import (
+    ClosedLoopOptimum,
+    plan_command_range,
+    planning_q_limit_pa,
+)
 from ascentgym.baselines.guidance.policy import fly
 from ascentgym.baselines.optimal.indirect_ascent import solve_indirect
 from ascentgym.baselines.optimal.plan import make_plan
 from support import HORIZONTAL
 
-NARROW_HORIZONTAL = ('env.pitch_reference="horizontal"', "env.pitch_min_deg=-60.0",
-                     "env.pitch_max_deg=60.0")
+NARROW_HORIZONTAL = (
+    'env.pitch_reference="horizontal"',
+    "env.pitch_min_deg=-60.0",
+    "env.pitch_max_deg=60.0",
+)
 SEED = 1_000_000  #: the first evaluation episode
 
 
@@ -38,8 +45,9 @@ def task_of(overrides=()):
     return env, env.unwrapped.task
 
 
-@pytest.mark.parametrize(("overrides", "inside"), [((), True), (HORIZONTAL, True),
-                                                    (NARROW_HORIZONTAL, False)])
+@pytest.mark.parametrize(
+    ("overrides", "inside"), [((), True), (HORIZONTAL, True), (NARROW_HORIZONTAL, False)]
+)
 def test_a_plans_commands_are_measured_in_the_envs_action_range(nominal, overrides, inside):
     _, plan = nominal
     _, task = task_of(overrides)
@@ -89,3 +97,9 @@ def test_plans_keep_a_margin_below_the_q_limit_that_a_denser_draw_needs(nominal)
     assert fly(env, at_the_limit, seed=Q_SEED).info["envelope_violated"]
     with pytest.raises(ValueError, match="q_margin"):
         ClosedLoopOptimum(q_margin=1.5)
+
+
+def test_a_replan_past_the_q_margin_holds_the_q_flown_now_never_above_the_limit():
+    assert planning_q_limit_pa(100e3, 0.85, 60e3) == pytest.approx(85e3)
+    assert planning_q_limit_pa(100e3, 0.85, 90e3) == pytest.approx(90.9e3)  # 1 % above it
+    assert planning_q_limit_pa(100e3, 0.85, 104e3) == pytest.approx(100e3)

@@ -16,8 +16,10 @@ from ascentgym.agents.laws import tuned_programme
 from ascentgym.agents.own_optimum import flight_scenario, flight_solution
 from ascentgym.agents.ppo_policy import PPOGuidance
 from ascentgym.agents.train import make_model, make_training_env, train
+from ascentgym.baselines.guidance.open_loop import OpenLoopOptimum
 from ascentgym.baselines.guidance.policy import fly
 from ascentgym.baselines.guidance.programmes import classic_programmes
+from ascentgym.baselines.optimal.plan import make_plan
 from ascentgym.envs.config import ExperimentSpec, load_experiment
 from ascentgym.envs.physics.schema import to_dict
 from ascentgym.experiments import EXPERIMENTS_DIR
@@ -46,9 +48,13 @@ def spec() -> ExperimentSpec:
     return load_experiment(None, TINY)
 
 
+#: Demonstration flights: the third draw's optimum peaks at 95.7 kPa, above the margin.
+FLIGHTS = 3
+
+
 @pytest.fixture(scope="module")
 def shown(spec):
-    return imitation.demonstrations(spec, 2, progress=False)
+    return imitation.demonstrations(spec, FLIGHTS, progress=False)
 
 
 def test_the_demonstration_seeds_are_apart_from_training_selection_and_evaluation():
@@ -68,7 +74,7 @@ def test_each_demonstration_is_its_draws_own_optimum_flown_to_the_orbit(spec, sh
     """Each flight flies its draw's own optimum open loop: inside the tolerances with the
     optimum's final mass to 0.5 % (issue 3's replay bound)."""
     reference = reference_optimum(spec)
-    assert shown.flights == shown.asked == 2
+    assert shown.flights == shown.asked == FLIGHTS
     for k, seed in enumerate(shown.seeds):
         drawn = flight_scenario(spec, reference.scenario, seed)
         _, _, mass, _ = flight_solution(reference.shooting, drawn)
@@ -76,11 +82,26 @@ def test_each_demonstration_is_its_draws_own_optimum_flown_to_the_orbit(spec, sh
         assert shown.finals["final_mass_kg"][k] == pytest.approx(mass, rel=5e-3)
 
 
+def test_only_flights_below_the_q_margin_teach(spec, shown):
+    """The optimum carries no q limit: a flight that passes Q_MARGIN of the limit gives no
+    pair, the others every control step of theirs; the recorded peak is the flight's own
+    (its observed q / q_max at every step, 13th entry, never above it)."""
+    limit = reference_optimum(spec).scenario.max_dynamic_pressure_pa
+    peaks = shown.finals["peak_dynamic_pressure_pa"]
+    above = peaks > imitation.Q_MARGIN * limit
+    assert above.tolist() == [False, False, True]
+    assert sorted(set(shown.flight_of_row.tolist())) == [0, 1]
+    for k in (0, 1):
+        observed = shown.observations[shown.flight_of_row == k, 13].max() * limit
+        assert observed <= peaks[k] * (1 + 1e-6)
+        assert observed > 0.98 * peaks[k]
+
+
 def test_the_demonstrations_rows_are_the_flights_the_single_env_flies(spec, shown):
     """Flight k's recorded actions, flown again in the single dispersed env of its seed,
     give its recorded observations row for row and its final mass."""
     env = make_env(spec, dispersions=True)
-    for k, seed in enumerate(shown.seeds):
+    for k, seed in enumerate(shown.seeds[:2]):  # the two that teach
         rows = shown.flight_of_row == k
         observation, _ = env.reset(seed=seed)
         flown = [observation]
@@ -95,21 +116,21 @@ def test_the_demonstrations_rows_are_the_flights_the_single_env_flies(spec, show
 def test_the_demonstrations_are_cached_per_spec_and_not_flown_again(
     spec, shown, tmp_path, monkeypatch
 ):
-    first = imitation.cached_demonstrations(spec, 2, progress=False, folder=tmp_path)
+    first = imitation.cached_demonstrations(spec, FLIGHTS, progress=False, folder=tmp_path)
     np.testing.assert_array_equal(first.actions, shown.actions)
 
     def refuse(*args, **kwargs):
         raise AssertionError("the cached demonstrations were flown again")
 
     monkeypatch.setattr(imitation, "demonstrations", refuse)
-    again = imitation.cached_demonstrations(spec, 2, progress=False, folder=tmp_path)
+    again = imitation.cached_demonstrations(spec, FLIGHTS, progress=False, folder=tmp_path)
     np.testing.assert_array_equal(again.observations, shown.observations)
     np.testing.assert_array_equal(again.flight_of_row, shown.flight_of_row)
     assert again.seeds == shown.seeds
     assert again.finals["final_mass_kg"].tolist() == shown.finals["final_mass_kg"].tolist()
     other = load_experiment(None, (*TINY, "env.observe_thrust_acceleration=false"))
     with pytest.raises(AssertionError, match="flown again"):  # another spec: another key
-        imitation.cached_demonstrations(other, 2, progress=False, folder=tmp_path)
+        imitation.cached_demonstrations(other, FLIGHTS, progress=False, folder=tmp_path)
 
 
 def test_cloning_fits_the_actor_mean_to_the_optimum_and_starts_the_normaliser(
@@ -164,6 +185,50 @@ def test_dagger_flies_the_student_and_records_the_experts_command_at_its_states(
         np.testing.assert_array_equal(label, reference.open_loop.action(observation, task))
         observation, *_ = env.step(student.action(observation, task))
     assert not np.array_equal(law.labels[200], student.action(law.observations[200], task))
+
+
+#: A draw whose own optimum, flown open loop, misses the orbit (its wind is not in it).
+MISSED_OPEN_LOOP = imitation.IMITATION_SEED + 12
+
+
+def test_the_dagger_expert_replans_its_draws_own_optimum_and_reaches_the_orbit(spec):
+    """The expert plans on the draw's own vehicle and air in calm air, from the draw's
+    own optimum; re-planning every 5 s from the state flown, it reaches the orbit to 1 km
+    inside the q margin on a draw whose optimum flown open loop misses it."""
+    reference = reference_optimum(spec)
+    dispersed = load_experiment(None, (*TINY, "dispersions.enabled=true"))
+    expert = imitation.draw_expert(dispersed, reference, MISSED_OPEN_LOOP)
+    drawn = flight_scenario(dispersed, reference.scenario, MISSED_OPEN_LOOP)
+    planned, flown = expert.model.vehicle, drawn.vehicle
+    assert planned.density_scale == flown.density_scale != 1.0
+    assert [g.thrust_vac_n for g in planned.groups] == [g.thrust_vac_n for g in flown.groups]
+    assert drawn.wind is not reference.scenario.wind
+    assert expert.model.wind is reference.scenario.wind
+    env = make_env(spec, dispersions=True)
+    _, solution, _, _ = flight_solution(reference.shooting, drawn)
+    plan = make_plan(drawn, solution)
+    replay = OpenLoopOptimum(plan.times_s, plan.pitch_rad)
+    assert not fly(env, replay, seed=MISSED_OPEN_LOOP).info["is_success"]
+    info = fly(env, expert, seed=MISSED_OPEN_LOOP).info
+    assert info["is_success"] and not info["envelope_violated"]
+    assert max(abs(info["perigee_error_m"]), abs(info["apogee_error_m"])) < 1e3
+    intervals = np.diff([r.time_s for r in expert.replans if r.trigger == "interval"])
+    assert np.median(intervals) == pytest.approx(imitation.EXPERT_REPLAN_INTERVAL_S)
+
+
+def test_the_dagger_expert_stops_replanning_where_the_student_lost_the_orbit(spec, tmp_path):
+    """An untrained student flies where the target is out of reach: the expert's re-plans
+    converge until then, and it stops after the two that fail; every state is labelled."""
+    env = make_training_env(spec)
+    student = PPOGuidance(make_model(spec, env, tmp_path), env)
+    dispersed = load_experiment(None, (*TINY, "dispersions.enabled=true"))
+    expert = imitation.draw_expert(dispersed, reference_optimum(spec), SEED)
+    law = imitation.ExpertLabels(student, expert, [], [])
+    flown = fly(make_env(spec, dispersions=True), law, seed=SEED)
+    converged = [r.converged for r in expert.replans]
+    assert converged[-2:] == [False, False] and all(converged[:-2]) and len(converged) > 3
+    assert expert.replans[-1].time_s < flown.times[-1] - 100.0  # it stopped well before the end
+    assert len(law.labels) == len(flown.times) - 1
 
 
 def test_a_dagger_round_labels_every_state_of_the_students_flight(spec, tmp_path):

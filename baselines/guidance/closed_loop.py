@@ -112,6 +112,14 @@ def _air_flight_path_angle(task: AscentTask, states: np.ndarray) -> np.ndarray:
     return batch.air_flight_path_angle()
 
 
+def planning_q_limit_pa(limit_pa: float, margin: float, flown_q_pa: float) -> float:
+    """The dynamic-pressure limit a re-plan holds, Pa: ``margin`` x the mission's
+    ``limit_pa``, or just above the q flown now when the flight is already past that (a
+    plan that must start below a limit the flight is over has no solution), never above
+    the limit itself."""
+    return max(margin * limit_pa, min(flown_q_pa * (1.0 + _Q_TOLERANCE), limit_pa))
+
+
 def predicted_vehicle(nominal: VehicleModel, flight: Any) -> VehicleModel:
     """The nominal vehicle with its timeline re-anchored on a (scalar) flight's observed
     events: a happened ignition, burnout or separation at its observed time; one still to
@@ -176,6 +184,12 @@ class ClosedLoopOptimum:
     #: costates carry no q limit) above it is refused; the direct method then plans with
     #: the limit at this fraction. 1: the limit itself.
     q_margin: float = 0.85
+    #: The scenario it plans on; None: the task's own (the nominal model). A DAgger expert
+    #: that knows its flight's draw plans on that draw in calm air (agents.imitation).
+    model: Any = None
+    #: After this many failed re-plans in a row it stops re-planning and flies its last
+    #: plan to the end (from such a state no plan is found again); None: it never stops.
+    max_failed_replans: int | None = None
     name: str = "optimal_closed_loop"
     replans: list[Replan] = field(default_factory=list, init=False)
     _scenario: Any = field(default=None, init=False, repr=False)
@@ -191,6 +205,8 @@ class ClosedLoopOptimum:
             raise ValueError(f"replan_interval_s must be > 0 s, got {self.replan_interval_s}")
         if self.intervals_per_phase < 2:
             raise ValueError(f"intervals_per_phase must be >= 2, got {self.intervals_per_phase}")
+        if self.max_failed_replans is not None and self.max_failed_replans < 1:
+            raise ValueError(f"max_failed_replans must be >= 1, got {self.max_failed_replans}")
         if not 0.0 < self.q_margin <= 1.0:
             raise ValueError(f"q_margin must be in (0, 1], got {self.q_margin}")
         if self.method not in METHODS:
@@ -198,22 +214,23 @@ class ClosedLoopOptimum:
 
     # ------------------------------------------------------------------ episodes
     def reset(self, task: AscentTask) -> None:
-        if self._nominal is None or task.scenario is not self._scenario:
-            self._scenario = task.scenario
+        scenario = task.scenario if self.model is None else self.model
+        if self._nominal is None or scenario is not self._scenario:
+            self._scenario = scenario
             initial = self.initial
             shooting = initial if hasattr(initial, "problem") else None
             if shooting is None and self.method == "indirect":
                 from ascentgym.baselines.optimal.indirect_ascent import solve_indirect
 
-                shooting = solve_indirect(task.scenario)
+                shooting = solve_indirect(scenario)
             if initial is None:
                 if shooting is None:
                     from ascentgym.baselines.optimal.direct import solve_direct
 
-                    initial = solve_direct(task.scenario)
+                    initial = solve_direct(scenario)
                 else:
                     initial = shooting
-            self._nominal = make_plan(task.scenario, initial)
+            self._nominal = make_plan(scenario, initial)
             self._nominal_shooting = shooting
         self._plan = self._nominal
         self._shooting = self._nominal_shooting
@@ -246,6 +263,10 @@ class ClosedLoopOptimum:
     def _trigger(self, flight: Any) -> str | None:
         if flight.rising or flight.cut_off or flight.crashed:
             return None
+        given_up = self.max_failed_replans
+        if given_up is not None and len(self.replans) >= given_up:
+            if not any(r.converged for r in self.replans[-given_up:]):
+                return None
         t = float(flight.t)
         staged = self._staging_count(flight)
         if staged != self._events_seen:
@@ -278,10 +299,12 @@ class ClosedLoopOptimum:
         started, started_cpu = time.perf_counter(), time.process_time()
         flight = task.flight
         t0 = float(flight.t)
-        limit_pa = self.q_margin * task.scenario.max_dynamic_pressure_pa
+        limit_pa = planning_q_limit_pa(
+            self._scenario.max_dynamic_pressure_pa, self.q_margin, float(flight.dynamic_pressure)
+        )
         planning = replace(
-            task.scenario,
-            vehicle=predicted_vehicle(task.scenario.vehicle, flight),
+            self._scenario,
+            vehicle=predicted_vehicle(self._scenario.vehicle, flight),
             max_dynamic_pressure_pa=limit_pa,
         )
         self._last_replan_s = t0
@@ -308,8 +331,16 @@ class ClosedLoopOptimum:
             wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
             self.replans.append(
                 Replan(
-                    t0, trigger, True, wall, cpu, iterations, solution.final_mass_kg,
-                    "; ".join(messages), method, (low, high),
+                    t0,
+                    trigger,
+                    True,
+                    wall,
+                    cpu,
+                    iterations,
+                    solution.final_mass_kg,
+                    "; ".join(messages),
+                    method,
+                    (low, high),
                 )
             )
             return
