@@ -607,7 +607,7 @@ EXPERIMENT_CASES.update({
     ),
     "discount of zero": ("gamma = 0.999", "gamma = 0.0", "ppo.gamma", r"greater"),
     "learning rate of 2": (
-        "learning_rate = 3e-4", "learning_rate = 2.0", "ppo.learning_rate", r"less",
+        "learning_rate = 1e-4", "learning_rate = 2.0", "ppo.learning_rate", r"less",
     ),
     "dispersion sigma of one half": (
         "thrust_sigma = 0.01", "thrust_sigma = 0.5", "dispersions.thrust_sigma", r"less than 0.5",

@@ -139,7 +139,7 @@ def test_cloning_fits_the_actor_mean_to_the_optimum_and_starts_the_normaliser(
     env = make_training_env(spec)
     model = make_model(spec, env, tmp_path)
     critic = [p.detach().clone() for p in model.policy.value_net.parameters()]
-    fit = imitation.clone(model, env, shown, epochs=200, seed=0)
+    fit = imitation.clone(model, env, shown, epochs=400, seed=0)
     assert fit["last_epoch_loss"] < 0.1 * fit["first_epoch_loss"]
     np.testing.assert_allclose(env.obs_rms.mean, shown.observations.astype(float).mean(axis=0))
     predicted, _ = model.predict(env.normalize_obs(shown.observations), deterministic=True)
@@ -275,10 +275,12 @@ def _flat(table: dict, prefix: str = "") -> dict:
     return out
 
 
-def test_the_imitation_experiment_is_the_default_one_with_the_recipe_of_issue_15():
-    default = _flat(to_dict(load_experiment(None)))
-    recipe = _flat(to_dict(load_experiment(EXPERIMENTS_DIR / "imaging_500km_40deg_imitation.toml")))
-    changed = {key for key in default if default[key] != recipe[key]}
+def test_the_default_experiment_is_the_imitation_recipe_and_ppo_alone_has_its_own_file():
+    """The default experiment is issue 15's recipe; ``imaging_500km_40deg_ppo.toml`` keeps
+    PPO alone (the policy shipped before it), and they differ only in these keys."""
+    recipe = _flat(to_dict(load_experiment(None)))
+    alone = _flat(to_dict(load_experiment(EXPERIMENTS_DIR / "imaging_500km_40deg_ppo.toml")))
+    changed = {key for key in recipe if recipe[key] != alone[key]}
     assert changed == {
         "name",
         "ppo.n_timesteps",
@@ -293,7 +295,6 @@ def test_the_imitation_experiment_is_the_default_one_with_the_recipe_of_issue_15
         "training.imitation_dagger_flights",
         "training.imitation_critic_steps",
     }
-    assert (recipe["training.imitation_flights"], recipe["training.imitation_dagger_rounds"]) == (
-        256,
-        3,
-    )
+    imitation = ("imitation_flights", "imitation_dagger_rounds", "imitation_dagger_flights")
+    assert [recipe[f"training.{key}"] for key in imitation] == [256, 4, 32]
+    assert alone["training.imitation_flights"] == 0

@@ -2,13 +2,14 @@
 
 The folder is the training run of the default experiment (seed 0), without its checkpoint
 and TensorBoard logs; the shipped policy is the run's best model, ``best/`` (of its
-evaluations every 200 k steps, the one inside the tolerances on the nominal flight with the
+evaluations every 100 k steps, the one inside the tolerances on the nominal flight with the
 highest score on 64 dispersed episodes of the selection's own seeds), which
 ``ascentgym evaluate --pretrained default`` flies.
 
 Issue 4's nominal targets, evaluated deterministically: perigee and apogee within 5 km of
 500 km, inclination within 0.1 deg of 40 deg, and a delta-v gap to the Euler-Lagrange
-optimum (the indirect method's, which the evaluator uses) of at most 50 m/s. The shipped
+optimum (the indirect method's, which the evaluator uses) of at most 15 m/s (issue 15's
+target; issue 4's was 50 m/s). The shipped
 ``best/figures.json`` must also be what the policy flies today (same config, same seed,
 same figures).
 """
@@ -16,6 +17,7 @@ same figures).
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 from ascentgym.agents.evaluate import evaluate_policy_nominal
@@ -46,9 +48,12 @@ def test_the_shipped_run_is_complete():
 
 
 def test_it_was_trained_on_the_default_experiment(nominal):
-    """The shipped run's resolved config is the default experiment file's, key for key."""
+    """The shipped run's resolved config is the default experiment file's, key for key, but
+    its name: it was trained from the file as ``imaging_500km_40deg_imitation.toml``,
+    before that recipe became the default experiment."""
     spec, _ = nominal
-    assert to_dict(spec) == to_dict(load_experiment())
+    assert spec.name == "imaging_500km_40deg_imitation"
+    assert to_dict(replace(spec, name="imaging_500km_40deg")) == to_dict(load_experiment())
 
 
 def test_it_flies_the_figures_it_was_shipped_with(nominal):
@@ -70,9 +75,10 @@ def test_it_meets_the_nominal_inclination_target(nominal):
     assert abs(figures["inclination_deg"] - 40.0) <= 0.1
 
 
-def test_its_delta_v_gap_to_the_optimum_is_at_most_50_mps(nominal):
+def test_its_delta_v_gap_to_the_optimum_is_at_most_15_mps(nominal):
+    """Issue 15's nominal target."""
     _, figures = nominal
-    assert figures["dv_gap_mps"] <= 50.0
+    assert figures["dv_gap_mps"] <= 15.0
 
 
 def test_the_best_model_callback_keeps_a_policy_that_reaches_the_orbit(nominal, tmp_path):
