@@ -188,8 +188,9 @@ class RunCallback(BaseCallback):
             fraction = reference_start_fraction(self.spec, progress)
             copies.set_reference_starts(source, fraction)
             self.logger.record("curriculum/reference_start_fraction", fraction)
-        if self.spec.training.imitation_critic_steps:
-            frozen = self.num_timesteps < self.spec.training.imitation_critic_steps
+        training = self.spec.training
+        if training.imitation_flights and training.imitation_critic_steps:  # a warm start's
+            frozen = self.num_timesteps < training.imitation_critic_steps
             imitation.freeze_actor(self.model, frozen)
         if self.spec.training.curriculum == "schedule":
             self.scale = tolerance_scale(self.spec, progress)

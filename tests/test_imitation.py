@@ -36,6 +36,7 @@ TINY = (
     "training.reference_start_fraction=0",
     "training.imitation_flights=2",
     "training.imitation_epochs=40",
+    "training.imitation_dagger_rounds=0",
 )
 
 
