@@ -293,7 +293,6 @@ def test_the_default_experiment_is_the_imitation_recipe_and_ppo_alone_has_its_ow
         "training.eval_every_steps",
         "training.imitation_flights",
         "training.imitation_dagger_rounds",
-        "training.imitation_dagger_flights",
         "training.imitation_critic_steps",
     }
     imitation = ("imitation_flights", "imitation_dagger_rounds", "imitation_dagger_flights")
