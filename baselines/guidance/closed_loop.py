@@ -3,7 +3,8 @@
 Every ``replan_interval_s`` and at each staging (a group separates or a stage ignites)
 the policy solves the maximum-final-mass ascent again from the *true* current state of the
 flight, on the *nominal* model: nominal vehicle, air and no wind (the controller does not
-know the dispersions). A re-plan is the indirect method's warm re-solve
+know the dispersions; ``model`` replaces that model, e.g. with a draw's own for a DAgger
+expert). A re-plan is the indirect method's warm re-solve
 (:func:`~ascentgym.baselines.optimal.indirect_ascent.resolve`, from the last indirect
 plan); when it fails, or ``method = "direct"``, direct collocation
 (:func:`~ascentgym.baselines.optimal.direct.solve_direct_from_state`). Between re-plans it
