@@ -271,14 +271,15 @@ def clone(
 ) -> dict[str, float]:
     """Fit ``model``'s actor mean to ``shown`` and the ``more`` (observations, actions)
     pairs, if any (mean squared action error, ``epochs`` passes), after starting
-    ``env``'s ``VecNormalize`` (if any) from the demonstrations' observation statistics;
+    ``env``'s ``VecNormalize`` (if any) from the demonstrations' observation statistics
+    and freezing it (:func:`freeze_normalizer`);
     returns the first and last epoch's mean loss."""
     observations = shown.observations.astype(np.float64)
     actions = shown.actions
     if isinstance(env, VecNormalize):
-        env.obs_rms.mean = observations.mean(axis=0)
-        env.obs_rms.var = observations.var(axis=0)
-        env.obs_rms.count = float(len(observations))
+        freeze_normalizer(
+            env, observations.mean(axis=0), observations.var(axis=0), float(len(observations))
+        )
     if more is not None:
         observations = np.concatenate((observations, more[0]))
         actions = np.concatenate((actions, more[1]))
@@ -321,9 +322,6 @@ def warm_start(spec: ExperimentSpec, model: PPO, env: Any, progress: bool) -> di
     shown = cached_demonstrations(spec, training.imitation_flights, progress)
     epochs = training.imitation_epochs
     fit = clone(model, env, shown, epochs, spec.seed)
-    if isinstance(env, VecNormalize):
-        # The actor was fitted on these statistics: PPO's rollouts must not move them.
-        env.training = False
     labelled: tuple[np.ndarray, np.ndarray] | None = None
     for round_ in range(training.imitation_dagger_rounds):
         observations, labels = expert_labels(
@@ -344,6 +342,15 @@ def warm_start(spec: ExperimentSpec, model: PPO, env: Any, progress: bool) -> di
         **fit,
         "wall_time_s": time.perf_counter() - started,
     }
+
+
+def freeze_normalizer(env: VecNormalize, mean: np.ndarray, var: np.ndarray, count: float) -> None:
+    """Set ``env``'s observation statistics and freeze them: the actor is fitted on them,
+    so PPO's rollouts must not move them."""
+    env.obs_rms.mean = mean
+    env.obs_rms.var = var
+    env.obs_rms.count = count
+    env.training = False
 
 
 def actor_parameters(model: PPO) -> list[torch.nn.Parameter]:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from ascentgym.agents import imitation, resume_state
+from ascentgym.agents import imitation, resume_state, warm_start_cache
 from ascentgym.agents.best_model import BestModelCallback
 from ascentgym.agents.provenance import write_provenance
 from ascentgym.agents.reference_starts import reference_flights
@@ -376,9 +376,10 @@ def train(
 def warm_start(
     spec: ExperimentSpec, model: PPO, env: VecEnv, run_dir: Path, progress: bool
 ) -> float:
-    """The imitation warm start (:func:`.imitation.warm_start`), its figures written to
-    ``imitation.json``; returns its wall time, s."""
-    figures = imitation.warm_start(spec, model, env, progress)
+    """The imitation warm start (:func:`.imitation.warm_start`, kept per experiment and
+    seed by :mod:`.warm_start_cache`), its figures written to ``imitation.json``; returns
+    its wall time in this run, s."""
+    figures = warm_start_cache.cached_warm_start(spec, model, env, progress)
     (run_dir / imitation.FIGURES_FILE).write_text(json.dumps(figures, indent=2) + "\n")
     return figures["wall_time_s"]
 
