@@ -29,6 +29,7 @@ from ascentgym.agents.train import train
 from ascentgym.envs.config import load_experiment
 from ascentgym.envs.physics.constants import G0
 from ascentgym.envs.physics.schema import ConfigError
+from stable_baselines3 import PPO
 
 #: A run small enough for the test suite: 4 copies, 32-step rollouts, 512 steps.
 TINY = (
@@ -258,6 +259,17 @@ def test_linear_learning_rate_falls_to_zero_over_the_run():
     assert learning_rate(3e-4, "constant") == 3e-4
     with pytest.raises(ConfigError, match="learning_rate_schedule"):
         load_experiment(None, ['ppo.learning_rate_schedule="cosine"'])
+
+
+def test_the_update_past_the_last_step_runs_at_rate_zero_not_below(tmp_path):
+    """SB3 trains on the rollout that passes ``n_timesteps`` with progress remaining < 0: a
+    run of 1.5 rollouts takes its second update at rate 0, so the linear rate never turns
+    negative (which undid the policies trained before this was fixed)."""
+    overrides = ("ppo.n_timesteps=192", 'ppo.learning_rate_schedule="linear"')
+    run_dir, _ = train(_tiny(*overrides), tmp_path, overrides, progress_bar=False)
+    model = PPO.load(run_dir / "model.zip", device="cpu")
+    assert model.num_timesteps == 256  # two rollouts of 4 x 32 steps
+    assert [g["lr"] for g in model.policy.optimizer.param_groups] == [0.0]
 
 
 def test_gsde_settings_reach_the_ppo_model(tmp_path):
