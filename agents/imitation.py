@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -215,26 +217,59 @@ class ExpertLabels:
 
 
 def expert_labels(
-    spec: ExperimentSpec, model: PPO, env: Any, seeds: list[int], progress: bool = True
+    spec: ExperimentSpec,
+    model: PPO,
+    env: Any,
+    seeds: list[int],
+    progress: bool = True,
+    workers: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One DAgger round: ``model`` (deterministic, normalised by ``env``'s statistics) flies
     the dispersed draw of each seed, and every state it visits is labelled by that flight's
-    own optimum re-planned from the state flown (:func:`draw_expert`)."""
+    own optimum re-planned from the state flown (:func:`draw_expert`). The flights are
+    shared among ``workers`` forked processes (default: the cores this process may use);
+    each depends on its seed alone, so the pairs, in seed order, are the same for any
+    number of workers."""
     from ascentgym.agents.evaluate import make_env, reference_optimum
     from ascentgym.agents.ppo_policy import PPOGuidance
+
+    global _ROUND
+    normalizer = env if isinstance(env, VecNormalize) else None
+    student = PPOGuidance(model, normalizer, float64=False)  # as PPO's rollouts act
+    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+    _ROUND = (student, reference_optimum(spec), dispersed, make_env(spec, dispersions=True))
+    workers = min(len(seeds), workers or len(os.sched_getaffinity(0)))
+    bar = {"desc": "expert labels", "unit": "flight", "total": len(seeds), "disable": not progress}
+    try:
+        if workers <= 1:
+            flown = list(tqdm(map(_labelled_flight, seeds), **bar))
+        else:  # forked: the workers inherit the round (model, optimum, env), nothing pickled
+            context = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(workers, mp_context=context) as pool:
+                flown = list(tqdm(pool.map(_labelled_flight, seeds), **bar))
+    finally:
+        _ROUND = None
+    pairs = [f for f in flown if f is not None]  # a draw no method solves labels nothing
+    return np.concatenate([o for o, _ in pairs]), np.concatenate([a for _, a in pairs])
+
+
+#: The DAgger round being flown (student, nominal optimum, dispersed spec, env), set by
+#: :func:`expert_labels` for its flights and the workers it forks.
+_ROUND: tuple[Any, Any, ExperimentSpec, Any] | None = None
+
+
+def _labelled_flight(seed: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The student's flight of the draw ``seed`` with the expert's label at every state."""
     from ascentgym.baselines.guidance.policy import fly
 
-    normalizer = env if isinstance(env, VecNormalize) else None
-    student = PPOGuidance(model, normalizer)
-    reference = reference_optimum(spec)
-    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
-    flown = make_env(spec, dispersions=True)
+    assert _ROUND is not None
+    student, reference, dispersed, flown = _ROUND
+    expert = draw_expert(dispersed, reference, seed)
+    if expert is None:
+        return None
     observations: list[np.ndarray] = []
     labels: list[np.ndarray] = []
-    for seed in tqdm(seeds, desc="expert labels", unit="flight", disable=not progress):
-        expert = draw_expert(dispersed, reference, seed)
-        if expert is not None:  # a draw no method solves labels nothing
-            fly(flown, ExpertLabels(student, expert, observations, labels), seed=seed)
+    fly(flown, ExpertLabels(student, expert, observations, labels), seed=seed)
     return np.stack(observations), np.stack(labels)
 
 

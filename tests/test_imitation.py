@@ -244,6 +244,24 @@ def test_a_dagger_round_labels_every_state_of_the_students_flight(spec, tmp_path
     assert np.all(np.abs(labels) <= 1.0) and np.ptp(labels) > 0.1
 
 
+def test_a_dagger_round_gives_the_same_pairs_on_one_and_two_workers(spec, tmp_path, monkeypatch):
+    """Each flight depends on its seed alone: two forked workers give one process's pairs,
+    in seed order, and both flights are in them. (The expert here is the nominal optimum
+    flown open loop, which solves nothing, to keep the suite fast.)"""
+    open_loop = reference_optimum(spec).open_loop
+    monkeypatch.setattr(imitation, "draw_expert", lambda *_: open_loop)
+    env = make_training_env(spec)
+    model = make_model(spec, env, tmp_path)
+    seeds = [SEED, SEED + 1]
+    one = imitation.expert_labels(spec, model, env, seeds, progress=False, workers=1)
+    two = imitation.expert_labels(spec, model, env, seeds, progress=False, workers=2)
+    for a, b in zip(one, two, strict=True):
+        np.testing.assert_array_equal(a, b)
+    starts = [make_env(spec, True).reset(seed=s)[0] for s in seeds]
+    np.testing.assert_array_equal(one[0][0], starts[0])
+    assert any(np.array_equal(row, starts[1]) for row in one[0][1:])
+
+
 def test_a_warm_started_run_records_its_pairs_and_flies_the_warm_started_actor(spec, tmp_path):
     """With more critic-only steps than the run has, its final actor is the warm-started
     one: the same demonstrations and fit as :func:`imitation.warm_start` on a model of the
