@@ -161,12 +161,6 @@ def test_the_optima_are_cached_per_experiment_and_seed(nominal, tmp_path):
     assert other.path != first.path
 
 
-@pytest.mark.xfail(
-    reason="known defect, not fixed: with the policy shipped on 2026-12-21 (evening) the "
-    "batched and single flights differ by 2.3e-5 relative in the orbit errors (47 mm of "
-    "perigee), above this 1e-5 bound: torch's float32 rows round differently in a batch",
-    strict=False,
-)
 def test_batched_and_one_at_a_time_dispersed_evaluations_agree(nominal):
     _, scenario, shooting = nominal
     folder = EXPERIMENTS_DIR / "pretrained" / "default"
