@@ -303,6 +303,7 @@ def test_the_default_experiment_is_the_imitation_recipe_and_ppo_alone_has_its_ow
     assert changed == {
         "name",
         "ppo.n_timesteps",
+        "ppo.n_steps",
         "ppo.learning_rate",
         "ppo.clip_range",
         "ppo.ent_coef",
