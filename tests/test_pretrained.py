@@ -17,7 +17,6 @@ same figures).
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 import pytest
 from ascentgym.agents.evaluate import evaluate_policy_nominal
@@ -48,12 +47,9 @@ def test_the_shipped_run_is_complete():
 
 
 def test_it_was_trained_on_the_default_experiment(nominal):
-    """The shipped run's resolved config is the default experiment file's, key for key, but
-    its name: it was trained from the file as ``imaging_500km_40deg_imitation.toml``,
-    before that recipe became the default experiment."""
+    """The shipped run's resolved config is the default experiment file's, key for key."""
     spec, _ = nominal
-    assert spec.name == "imaging_500km_40deg_imitation"
-    assert to_dict(replace(spec, name="imaging_500km_40deg")) == to_dict(load_experiment())
+    assert to_dict(spec) == to_dict(load_experiment())
 
 
 def test_it_flies_the_figures_it_was_shipped_with(nominal):
