@@ -33,7 +33,12 @@ from typing import Any
 
 import numpy as np
 import torch
-from ascentgym.agents.own_optimum import cache_folder, flight_scenario, flight_solution
+from ascentgym.agents.own_optimum import (
+    cache_folder,
+    flight_scenario,
+    flight_solution,
+    save_npz,
+)
 from ascentgym.baselines.optimal.plan import make_plan
 from ascentgym.envs.config import ExperimentSpec
 from ascentgym.envs.physics.schema import to_dict
@@ -177,10 +182,8 @@ def cached_demonstrations(
                 int(stored["asked"]),
             )
     shown = demonstrations(spec, flights, progress)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_suffix(f".{os.getpid()}.tmp.npz")  # runs may write it at once
-    np.savez(
-        temporary,
+    save_npz(
+        path,
         observations=shown.observations,
         actions=shown.actions,
         flight_of_row=shown.flight_of_row,
@@ -188,7 +191,6 @@ def cached_demonstrations(
         asked=shown.asked,
         **{f"final_{k}": v for k, v in shown.finals.items()},
     )
-    temporary.replace(path)
     return shown
 
 

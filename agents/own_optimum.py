@@ -313,6 +313,15 @@ def cache_folder() -> Path:
     return Path(root) / "ascentgym" / "own_optima"
 
 
+def save_npz(path: Path, **arrays: Any) -> None:
+    """``np.savez`` to ``path`` through a temporary file renamed over it, so that runs
+    writing the same cache entry at once, or a kill mid-write, never leave a partial one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(temporary, **arrays)
+    temporary.replace(path)
+
+
 def experiment_key(spec: ExperimentSpec, wind_method: str, faulted: bool = False) -> str:
     """A hash of what decides a flight's optimum: the resolved vehicle, mission (less its
     ``[rescue]``, which a flight without a fault never needs) and dispersion spec, the

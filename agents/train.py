@@ -142,8 +142,8 @@ def learning_rate(rate: float, schedule: str) -> Any:
 def _linear(rate: float, progress_remaining: float) -> float:
     # SB3 trains on the rollout that passes n_timesteps with 1 - steps/n_timesteps < 0
     # remaining: unclamped, that last update ran at a negative rate, and PPO's clip bounds
-    # only the improving side, so it undid the policy (the final models of the runs of
-    # 2026-12-21 flew 13-19 km below the orbit, their last evaluation 0 % inside).
+    # only the improving side, so it undid the policy (two runs of 2026-12-21: the final
+    # models' perigee 18-32 km low, their last evaluation 0 % inside).
     return rate * max(progress_remaining, 0.0)
 
 

@@ -1,7 +1,7 @@
 """The imitation warm start, computed once per experiment and seed and kept on disk.
 
 The warm start (:func:`.imitation.warm_start`: demonstrations, behaviour cloning and the
-DAgger rounds) takes about 25 of a default run's 30 minutes, and a change to the PPO
+DAgger rounds) takes 22.5 of a default run's 28.3 minutes from scratch, and a change to the PPO
 phase alone (its rate, clip range, steps, reference starts, model selection) leaves it as
 it was. It is kept in ``~/.cache/ascentgym/warm_starts/<key>.npz``: the fitted actor
 parameters, the frozen observation statistics and the figures of ``imitation.json``. The
@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from typing import Any
 import numpy as np
 import torch
 from ascentgym.agents import imitation
-from ascentgym.agents.own_optimum import cache_folder
+from ascentgym.agents.own_optimum import cache_folder, save_npz
 from ascentgym.envs.config import ExperimentSpec
 from ascentgym.envs.physics.schema import to_dict
 from stable_baselines3 import PPO
@@ -94,8 +93,5 @@ def cached_warm_start(
             "obs_count": env.obs_rms.count,
         }
     record = {**figures, "computed_wall_time_s": figures["wall_time_s"]}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_suffix(f".{os.getpid()}.tmp.npz")  # runs may write it at once
-    np.savez(temporary, figures=json.dumps(record), **fitted, **statistics)
-    temporary.replace(path)
+    save_npz(path, figures=json.dumps(record), **fitted, **statistics)
     return {**record, "cached": False}
