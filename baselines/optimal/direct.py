@@ -17,7 +17,9 @@ or, over a flat body, a horizontal burnout, as the smooth equations of
 :mod:`~ascentgym.baselines.optimal.targets`. Objective: the final mass to an orbit, the
 final time to a horizontal burnout (the flat-body benchmarks, whose stages may have no mass
 flow). Path constraints: above the body's surface (or the start's altitude, if lower) and
-under the mission's dynamic-pressure limit; in a coast (nothing burning) the body axis
+under the mission's dynamic-pressure limit, and optionally (:class:`PitchBounds`, from a
+state) the thrust's pitch inside a guidance law's command range; in a coast (nothing
+burning) the body axis
 follows the relative wind, so the lift model is not flown at large angles. Coasts between
 stages may be free (``free_coasts``): their durations join the unknowns, and the timeline
 after each moves with it.
@@ -45,6 +47,7 @@ from ascentgym.baselines.optimal.phases import (
     thrust_kinks,
     timeline_phases,
 )
+from ascentgym.baselines.optimal.pitch_bounds import PitchBounds
 from ascentgym.baselines.optimal.targets import terminal_target
 from ascentgym.envs.physics.backend import SCALAR
 from ascentgym.envs.physics.dynamics import AscentDynamics
@@ -355,14 +358,16 @@ def solve_direct_from_state(
     guess_pitch: Callable[[float], float],
     last_duration_guess_s: float | None = None,
     max_iterations: int = 500,
+    pitch_bounds: PitchBounds | None = None,
 ) -> DirectSolution:
     """Optimal ascent from the state ``y0`` (SI) at ``phases[0].start_s`` over ``phases``
     (the rest of a timeline, as from
     :func:`~ascentgym.baselines.optimal.phases.timeline_phases`), on one mesh of
     ``intervals_per_phase``, started from the guess flown from ``y0`` at the pitch
     ``guess_pitch(t)`` (rad) with the last phase lasting ``last_duration_guess_s`` (default
-    95 % of its longest). ``y0`` is the state at the start: the first phase may drop no
-    mass. Raises :class:`~ascentgym.baselines.optimal.indirect.NotConvergedError` like
+    95 % of its longest), with the pitch inside ``pitch_bounds`` when given. ``y0`` is
+    the state at the start: the first phase may drop no mass. Raises
+    :class:`~ascentgym.baselines.optimal.indirect.NotConvergedError` like
     :func:`solve_direct`."""
     started = time.perf_counter()
     if phases[0].mass_drop_kg != 0.0:
@@ -379,7 +384,16 @@ def solve_direct_from_state(
     last_piece = last_duration_guess_s - (mesh.phases[-1].start_s - last.start_s)
     dynamics = AscentDynamics.for_scenario(scenario)
     guess = _flown_guess(scenario, dynamics, mesh, y0, guess_pitch, max(last_piece, 1.0))
-    solution = _collocate(scenario, mesh, y0, guess, max(last_piece, 1.0), max_iterations, _Clock())
+    solution = _collocate(
+        scenario,
+        mesh,
+        y0,
+        guess,
+        max(last_piece, 1.0),
+        max_iterations,
+        _Clock(),
+        pitch_bounds=pitch_bounds,
+    )
     return replace(solution, solve_time_s=time.perf_counter() - started)
 
 
@@ -437,6 +451,20 @@ def _dynamic_pressure_ratio(symbolic: AscentDynamics, params, scenario: Scenario
     return ca.Function("q_ratio", [x], [q / scenario.max_dynamic_pressure_pa])
 
 
+def _pitch_from_reference(symbolic: AscentDynamics, params, bounds: PitchBounds) -> ca.Function:
+    """The thrust's pitch above its :class:`PitchBounds` reference (rad) of a state (7,)
+    and a unit thrust direction (3,)."""
+    x, u = ca.SX.sym("x", 7), ca.SX.sym("u", 3)
+    up = ca.vertcat(*symbolic.body.up(x[0], x[1], x[2], CASADI))
+    vertical = ca.dot(u, up)
+    # atan2 of the vertical and horizontal parts: asin(u . up) has no derivative where
+    # the unit-norm constraint is not yet met and |u . up| > 1 (a NaN Jacobian).
+    pitch = ca.atan2(vertical, CASADI.sqrt(ca.dot(u, u) - vertical**2))
+    if bounds.relative_to_air:
+        pitch = pitch - symbolic.air_flight_path_angle(*(x[k] for k in range(6)), params, CASADI)
+    return ca.Function("pitch_from_reference", [x, u], [pitch])
+
+
 def _collocate(
     scenario: Scenario,
     mesh: _Mesh,
@@ -448,11 +476,12 @@ def _collocate(
     free_coasts: bool = False,
     coasts_guess_s: tuple[float, ...] = (),
     barrier: str = "monotone",
+    pitch_bounds: PitchBounds | None = None,
 ) -> DirectSolution:
     """One Hermite-Simpson NLP on ``mesh``, started from ``guess``: a flown one, or
     a solution on a coarser mesh, with its coasts ``coasts_guess_s``; ``barrier`` names the
     IPOPT barrier strategy of :data:`_BARRIER`; ``clock`` collects the build and IPOPT
-    times."""
+    times; ``pitch_bounds`` holds the pitch at every burning node and mid-point."""
     built = time.perf_counter()
     vehicle = scenario.vehicle
     phases, counts = mesh.phases, mesh.counts
@@ -505,6 +534,16 @@ def _collocate(
         if phase.burning:
             opti.subject_to(ca.sum1(us**2) == 1)
             opti.subject_to(ca.sum1(um**2) == 1)
+            if pitch_bounds is not None:
+                pitch = _pitch_from_reference(symbolic, params, pitch_bounds)
+                for xk, uk in [(xs[:, k], us[:, k]) for k in range(n + 1)] + [
+                    (xm[:, k], um[:, k]) for k in range(n)
+                ]:
+                    opti.subject_to(
+                        opti.bounded(
+                            pitch_bounds.low_rad, pitch(xk * scale, uk), pitch_bounds.high_rad
+                        )
+                    )
         else:  # coasting: the body axis along the relative wind (_wind_axis)
             axis = _wind_axis(symbolic, params)
             for k in range(n + 1):

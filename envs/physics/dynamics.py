@@ -16,6 +16,7 @@ burning group. ``y`` has shape ``(7,)`` (use ``backend.SCALAR``) or ``(N, 7)`` (
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -143,6 +144,27 @@ class AscentDynamics:
             wy = wy + w_east * ey + w_north * ny
             wz = wz + w_east * ez + w_north * nz
         return wx, wy, wz
+
+    def air_flight_path_angle(
+        self,
+        x: Number,
+        y: Number,
+        z: Number,
+        vx: Number,
+        vy: Number,
+        vz: Number,
+        p: FlightParams,
+        ops: Ops,
+    ) -> Number:
+        """Flight-path angle of the air-relative velocity above the local horizontal, rad
+        (+pi/2 at rest in the air), at position (m) and inertial velocity (m/s)."""
+        h = self.body.altitude(x, y, z, ops)
+        wx, wy, wz = self.air_velocity(x, y, z, h, p, ops)
+        ux, uy, uz = self.body.up(x, y, z, ops)
+        rx, ry, rz = vx - wx, vy - wy, vz - wz
+        speed = ops.sqrt(rx * rx + ry * ry + rz * rz)
+        sine = ops.clip((rx * ux + ry * uy + rz * uz) / ops.maximum(speed, 1e-6), -1.0, 1.0)
+        return ops.where(speed < 1e-6, 0.5 * math.pi, ops.asin(sine))
 
     def thrust_and_flow(self, t: Number, pressure: Number, p: FlightParams, ops: Ops):
         """Total thrust (N) and mass flow (kg/s) of the burning groups at time ``t``."""

@@ -315,16 +315,7 @@ class Flight:
     def air_flight_path_angle(self) -> Any:
         """Flight-path angle of the air-relative velocity above the local horizontal, rad,
         of every flight (+pi/2 at rest in the air)."""
-        ops = self.ops
-        x, y, z, vx, vy, vz = components(self.y, 6)
-        body = self.scenario.body
-        h = body.altitude(x, y, z, ops)
-        wx, wy, wz = self.dynamics.air_velocity(x, y, z, h, self.params, ops)
-        ux, uy, uz = body.up(x, y, z, ops)
-        rx, ry, rz = vx - wx, vy - wy, vz - wz
-        speed = ops.sqrt(rx * rx + ry * ry + rz * rz)
-        sine = ops.clip((rx * ux + ry * uy + rz * uz) / ops.maximum(speed, 1e-6), -1.0, 1.0)
-        return ops.where(speed < 1e-6, 0.5 * math.pi, ops.asin(sine))
+        return self.dynamics.air_flight_path_angle(*components(self.y, 6), self.params, self.ops)
 
     @staticmethod
     def attitude(steering: Steering, rising: Any, ops: Ops) -> tuple:
