@@ -7,21 +7,35 @@ env's action range (issue 15).
   steep flight after the rise (-60..60 deg from the horizontal).
 * Flown under dispersions, every plan it keeps is inside the action range and it reaches
   the orbit, re-planning by the indirect method.
+* The direct method plans inside a pitch range it is given (the env's action range as a
+  path constraint), where the unbounded plan leaves it.
+* The engines are sensed: the scales the law plans with are those of the burning groups'
+  real thrust and flow, and a flight whose last stage burns 2 % hot, which the nominal
+  engine made miss by 5.5 km, cuts off on the orbit.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import ascentgym.envs.registration  # noqa: F401  (registers the envs)
 import gymnasium as gym
+import numpy as np
 import pytest
+from ascentgym.agents.own_optimum import flight_draw
 from ascentgym.baselines.guidance.closed_loop import (
     ClosedLoopOptimum,
+    command_pitch_bounds,
     plan_command_range,
     planning_q_limit_pa,
+    sensed_dispersion,
 )
 from ascentgym.baselines.guidance.policy import fly
 from ascentgym.baselines.optimal.indirect_ascent import solve_indirect
+from ascentgym.baselines.optimal.phases import timeline_phases
 from ascentgym.baselines.optimal.plan import make_plan
+from ascentgym.envs.physics.vehicle import Dispersion
 from support import HORIZONTAL
 
 NARROW_HORIZONTAL = (
@@ -103,3 +117,85 @@ def test_a_replan_past_the_q_margin_holds_the_q_flown_now_never_above_the_limit(
     assert planning_q_limit_pa(100e3, 0.85, 60e3) == pytest.approx(85e3)
     assert planning_q_limit_pa(100e3, 0.85, 90e3) == pytest.approx(90.9e3)  # 1 % above it
     assert planning_q_limit_pa(100e3, 0.85, 104e3) == pytest.approx(100e3)
+
+
+def test_the_direct_method_plans_inside_the_pitch_range_it_is_given(nominal):
+    """From the nominal optimum's state at 300 s (the last stage, in vacuum), an angle of
+    attack held above -40 deg: the unbounded re-plan flies down to about -44 deg, the
+    bounded one stays inside and keeps less mass (a constraint that binds)."""
+    from ascentgym.baselines.optimal.direct import solve_direct_from_state
+
+    _, plan = nominal
+    _, task = task_of(["env.pitch_min_deg=-40.0"])
+    k = int(np.searchsorted(plan.times_s, 300.0))
+    t0, y0 = float(plan.times_s[k]), plan.states[k]
+    phases = timeline_phases(task.scenario.vehicle, t0)
+    phases[0] = replace(phases[0], mass_drop_kg=0.0)
+
+    def guess(t: float) -> float:
+        return float(np.interp(t, plan.times_s, plan.pitch_rad))
+
+    def solved(bounds):
+        solution = solve_direct_from_state(
+            task.scenario,
+            y0,
+            phases,
+            10,
+            guess,
+            plan.final_time_s - phases[-1].start_s,
+            pitch_bounds=bounds,
+        )
+        return solution, plan_command_range(task, make_plan(task.scenario, solution), t0)
+
+    free, (free_low, _) = solved(None)
+    bounded, (low, high) = solved(command_pitch_bounds(task))
+    assert free_low < -1.05  # unbounded, it asks for a pitch the env would clip
+    assert -1.0 <= low and high <= 1.0
+    assert bounded.final_mass_kg < free.final_mass_kg
+
+
+#: A draw whose last stage burns 2.0 % hot (thrust and flow): planned on the nominal
+#: engine, the flight cut off 5.5 km eccentric.
+HOT_SEED = 1_000_009
+
+
+def test_the_engines_are_sensed_and_a_hot_last_stage_reaches_the_orbit(nominal):
+    shooting, _ = nominal
+    env = gym.make("ascentgym/Ascent-v0", overrides=["dispersions.enabled=true"])
+    task = env.unwrapped.task
+    draw, _ = flight_draw(task.spec, task.scenario, HOT_SEED)
+    last = len(task.scenario.vehicle.stages) - 1
+    assert draw.thrust[last] > 1.015
+    law = ClosedLoopOptimum(initial=shooting)
+    info = fly(env, law, seed=HOT_SEED).info
+    assert info["is_success"]
+    assert abs(info["perigee_error_m"]) < 1e3 and abs(info["apogee_error_m"]) < 1e3
+    # What it planned the last stage with is that stage's draw; the boosters and the
+    # first stage burned together, so they share their totals' scale.
+    sensed = law._sensed
+    assert sensed.thrust[last] == pytest.approx(draw.thrust[last], rel=1e-12)
+    assert sensed.isp[last] == pytest.approx(draw.isp[last], rel=1e-12)
+
+
+def test_sensed_scales_give_the_burning_groups_total_thrust_and_flow():
+    """At 10 s the first stage and the boosters burn together: one scale for both, with
+    which the nominal groups' total flow and vacuum thrust are the flight's; groups not
+    burning keep what was known of them."""
+    env = gym.make("ascentgym/Ascent-v0", overrides=["dispersions.enabled=true"])
+    env.reset(seed=HOT_SEED)
+    task = env.unwrapped.task
+    for _ in range(10):
+        env.step(np.zeros(1))
+    nominal = task.scenario.vehicle
+    params = task.flight.params
+    burning = [g for g in range(len(nominal.groups)) if float(params.active[g]) > 0.0]
+    assert len(burning) == 2
+    known = Dispersion(thrust=(1.0, 1.1, 1.2, 1.0), isp=(1.0, 0.9, 0.8, 1.0))
+    sensed = sensed_dispersion(nominal, task.flight, known)
+    flow = sum(sensed.thrust[g] * nominal.groups[g].mass_flow_kg_s for g in burning)
+    thrust = sum(sensed.thrust[g] * sensed.isp[g] * nominal.groups[g].thrust_vac_n for g in burning)
+    assert flow == pytest.approx(sum(float(params.mass_flow_kg_s[g]) for g in burning))
+    assert thrust == pytest.approx(sum(float(params.thrust_vac_n[g]) for g in burning))
+    assert math.isclose(sensed.thrust[burning[0]], sensed.thrust[burning[1]])
+    for g in set(range(4)) - set(burning):
+        assert (sensed.thrust[g], sensed.isp[g]) == (known.thrust[g], known.isp[g])

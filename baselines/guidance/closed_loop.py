@@ -13,13 +13,27 @@ flies the latest plan's pitch above the local horizontal like
 
 A plan must be flyable: :func:`plan_command_range` maps its pitch, along its own states,
 into the env's action (``ActionMap.command``, from the horizontal or from the air-relative
-flight-path angle). An indirect plan whose command leaves [-1, 1] (the env would clip
-it) is refused and the direct method tried; a plan outside the range is never flown (the
-last one is kept). Each re-plan records its method and its command range. Neither method
-bounds the pitch: on the default mission plans leave the range only in the last ~15 s of
-some dispersed flights (down to -60.4 deg against the -60 deg limit). Flying them clipped
-instead of refusing them was worse on the one flight of the first 17 that missed
-(seed 1000009, horizontal frame: 16.7 km off instead of 5.6 km).
+flight-path angle). The indirect method cannot bound the pitch: an indirect plan whose
+command leaves [-1, 1] (the env would clip it) is refused and the direct method tried,
+which plans inside the range (:func:`command_pitch_bounds`, a path constraint at its
+nodes and mid-points). A plan outside the range is never flown (the last one is kept).
+Each re-plan records its method and its command range. On the default mission indirect
+plans leave the range only in the last ~25 s of some dispersed flights (an angle of attack
+down to -62 deg against the -60 deg limit). Before the direct method held the range,
+both methods' plans were refused there, and the flight flew a plan made up to 23 s before
+cutoff to an orbit 5.5-7.2 km eccentric (2 of the 3 misses of 100, air-relative frame);
+flying the refused plans clipped was worse (seed 1000009, horizontal frame: 16.7 km off
+instead of 5.6 km).
+
+The engine is sensed: at each re-plan the groups burning then take the thrust and mass-flow
+scales of the flight's own engines (:func:`sensed_dispersion`: the burning groups' total
+vacuum thrust and mass flow, what an accelerometer with the known mass and the mass's rate
+give, against the nominal ones), so the plan burns the current stage at its real rate and
+for its real duration. The other dispersions (dry mass, drag, density, wind) stay unknown;
+the state, mass included, is the flight's. Planning the last stage on its nominal engine
+was what made 3 of 100 dispersed flights miss (the last stage 1.6-2.3 % hot: the plan
+expected a longer, slower burn, and the flight cut off 5.5-7.2 km eccentric); a law given
+its ``model`` (an expert that knows its draw) senses nothing.
 
 The plan's timeline is the nominal one re-anchored on what has been seen: events that
 have happened (``Flight.event_done``) sit at their observed times, the rest follow them
@@ -47,9 +61,10 @@ import numpy as np
 from ascentgym.baselines.guidance.open_loop import pitch_action
 from ascentgym.baselines.optimal.errors import NotConvergedError
 from ascentgym.baselines.optimal.phases import timeline_phases
+from ascentgym.baselines.optimal.pitch_bounds import PitchBounds
 from ascentgym.baselines.optimal.plan import Plan, make_plan
 from ascentgym.envs.physics.flight import BURNOUT, IGNITION, SEPARATION
-from ascentgym.envs.physics.vehicle import VehicleModel
+from ascentgym.envs.physics.vehicle import Dispersion, VehicleModel
 
 if TYPE_CHECKING:
     from ascentgym.envs.task import AscentTask
@@ -59,6 +74,8 @@ _NOT_YET_S = 1.0
 #: A plan's peak dynamic pressure may exceed its limit by this fraction (the direct
 #: method holds the limit at its nodes and mid-points only).
 _Q_TOLERANCE = 0.01
+#: The direct method plans this far inside the env's pitch range, rad (0.06 deg).
+_COMMAND_MARGIN_RAD = 1e-3
 #: Re-plan methods: the indirect warm re-solve with the direct method as fall-back, or
 #: the direct method alone.
 METHODS = ("indirect", "direct")
@@ -82,6 +99,17 @@ class Replan:
     #: Lowest and highest action command of the plan along its states (inside [-1, 1]:
     #: the env flies it unclipped).
     command_range: tuple[float, float] = (math.nan, math.nan)
+
+
+def command_pitch_bounds(task: AscentTask) -> PitchBounds:
+    """The env's action range as the direct method's pitch bounds, ``_COMMAND_MARGIN_RAD``
+    inside it (IPOPT holds a bound to its tolerance, the range check to 1e-9)."""
+    actions = task.actions
+    return PitchBounds(
+        actions.pitch_min_rad + _COMMAND_MARGIN_RAD,
+        actions.pitch_max_rad - _COMMAND_MARGIN_RAD,
+        actions.relative_to_air,
+    )
 
 
 def plan_command_range(task: AscentTask, plan: Plan, start_s: float) -> tuple[float, float]:
@@ -119,6 +147,32 @@ def planning_q_limit_pa(limit_pa: float, margin: float, flown_q_pa: float) -> fl
     plan that must start below a limit the flight is over has no solution), never above
     the limit itself."""
     return max(margin * limit_pa, min(flown_q_pa * (1.0 + _Q_TOLERANCE), limit_pa))
+
+
+def sensed_dispersion(nominal: VehicleModel, flight: Any, known: Dispersion) -> Dispersion:
+    """``known`` with the thrust and Isp scales of the groups burning in the (scalar)
+    ``flight`` replaced by what is sensed of them: the ratio of their total mass flow to the
+    nominal (the thrust scale, which scales the flow) and of their total vacuum thrust to
+    the nominal, over that (the Isp scale). Groups not burning keep ``known``'s scales."""
+    params = flight.params
+    burning = [
+        g
+        for g, group in enumerate(nominal.groups)
+        if float(params.active[g]) > 0.0 and group.mass_flow_kg_s > 0.0
+    ]
+    n = len(nominal.groups)
+    thrust_scales = list(known.thrust or (1.0,) * n)
+    isp_scales = list(known.isp or (1.0,) * n)
+    if burning:
+        flow = sum(float(params.mass_flow_kg_s[g]) for g in burning) / sum(
+            nominal.groups[g].mass_flow_kg_s for g in burning
+        )
+        thrust = sum(float(params.thrust_vac_n[g]) for g in burning) / sum(
+            nominal.groups[g].thrust_vac_n for g in burning
+        )
+        for g in burning:
+            thrust_scales[g], isp_scales[g] = flow, thrust / flow
+    return replace(known, thrust=tuple(thrust_scales), isp=tuple(isp_scales))
 
 
 def predicted_vehicle(nominal: VehicleModel, flight: Any) -> VehicleModel:
@@ -200,6 +254,10 @@ class ClosedLoopOptimum:
     _plan: Plan | None = field(default=None, init=False, repr=False)
     _last_replan_s: float = field(default=-math.inf, init=False, repr=False)
     _events_seen: int = field(default=0, init=False, repr=False)
+    _pitch_bounds: PitchBounds | None = field(default=None, init=False, repr=False)
+    #: What has been sensed of the engines so far, and the vehicle it makes.
+    _sensed: Dispersion = field(default_factory=Dispersion, init=False, repr=False)
+    _vehicle: VehicleModel | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.replan_interval_s > 0:
@@ -238,6 +296,9 @@ class ClosedLoopOptimum:
         self.replans = []
         self._last_replan_s = -math.inf
         self._events_seen = self._staging_count(task.flight)
+        self._pitch_bounds = command_pitch_bounds(task)
+        self._sensed = Dispersion()
+        self._vehicle = self._scenario.vehicle
 
     def action(self, observation: np.ndarray, task: AscentTask) -> np.ndarray:
         trigger = self._trigger(task.flight)
@@ -283,7 +344,7 @@ class ClosedLoopOptimum:
         interval = min(self.replan_interval_s, 0.5 * previous_horizon)
         if t - self._last_replan_s < interval - 1e-9:
             return None
-        vehicle = predicted_vehicle(self._scenario.vehicle, flight)
+        vehicle = predicted_vehicle(self._vehicle, flight)
         upcoming = [
             time_s
             for g in vehicle.groups
@@ -303,9 +364,14 @@ class ClosedLoopOptimum:
         limit_pa = planning_q_limit_pa(
             self._scenario.max_dynamic_pressure_pa, self.q_margin, float(flight.dynamic_pressure)
         )
+        if self.model is None:
+            sensed = sensed_dispersion(self._scenario.vehicle, flight, self._sensed)
+            if sensed != self._sensed:
+                self._sensed = sensed
+                self._vehicle = self._scenario.vehicle_with(sensed)
         planning = replace(
             self._scenario,
-            vehicle=predicted_vehicle(self._scenario.vehicle, flight),
+            vehicle=predicted_vehicle(self._vehicle, flight),
             max_dynamic_pressure_pa=limit_pa,
         )
         self._last_replan_s = t0
@@ -364,7 +430,8 @@ class ClosedLoopOptimum:
         return solution, len(solution.newton.history)
 
     def _direct(self, planning: Any, flight: Any) -> tuple[Any, int]:
-        """Direct collocation on ``intervals_per_phase``, warm from the flown plan's pitch."""
+        """Direct collocation on ``intervals_per_phase``, warm from the flown plan's pitch,
+        inside the env's pitch range."""
         from ascentgym.baselines.optimal.direct import (
             solve_direct_from_state,  # CasADi: the optional extra
         )
@@ -385,5 +452,6 @@ class ClosedLoopOptimum:
             guess_pitch,
             previous.final_time_s - phases[-1].start_s,
             self.max_iterations,
+            self._pitch_bounds,
         )
         return solution, solution.iterations
