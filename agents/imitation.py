@@ -295,6 +295,11 @@ def draw_expert(dispersed: ExperimentSpec, reference: Any, seed: int) -> Any:
         q_margin=Q_MARGIN,
         model=replace(draw, wind=reference.scenario.wind),
         max_failed_replans=EXPERT_MAX_FAILED_REPLANS,
+        # Its direct plans are unbounded and refused outside the action range, as when
+        # the shipped policy's warm start was labelled: bounding them changed 13 of
+        # 3,092 labels in one measured round (the last seconds of one flight), and so
+        # every warm start.
+        bounded_direct=False,
     )
 
 

@@ -242,6 +242,10 @@ class ClosedLoopOptimum:
     #: The scenario it plans on; None: the task's own (the nominal model). A DAgger expert
     #: that knows its flight's draw plans on that draw in calm air (agents.imitation).
     model: Any = None
+    #: Whether the direct method plans inside the env's pitch range (a path constraint);
+    #: False: it plans unbounded, and a plan outside the range is refused like an
+    #: indirect one.
+    bounded_direct: bool = True
     #: After this many failed re-plans in a row it stops re-planning and flies its last
     #: plan to the end (from such a state no plan is found again); None: it never stops.
     max_failed_replans: int | None = None
@@ -296,7 +300,7 @@ class ClosedLoopOptimum:
         self.replans = []
         self._last_replan_s = -math.inf
         self._events_seen = self._staging_count(task.flight)
-        self._pitch_bounds = command_pitch_bounds(task)
+        self._pitch_bounds = command_pitch_bounds(task) if self.bounded_direct else None
         self._sensed = Dispersion()
         self._vehicle = self._scenario.vehicle
 
