@@ -358,16 +358,19 @@ def train(
     if progress_bar:
         callbacks.append(ProgressBarCallback())
     remaining = max(spec.ppo.n_timesteps - done, 0)
-    if remaining:
-        model.learn(
-            remaining,
-            callback=CallbackList(callbacks),
-            reset_num_timesteps=resume is None,
-            tb_log_name="ppo",
-        )
+    # With nothing remaining (killed after its final checkpoint, before its metrics) learn
+    # trains no step but starts the callbacks, which the final evaluation and checkpoint use.
+    model.learn(
+        remaining,
+        callback=CallbackList(callbacks),
+        reset_num_timesteps=resume is None,
+        tb_log_name="ppo",
+    )
     wall = run.wall_time_s()
-    if evaluator is not None and remaining:
-        evaluator.evaluate()  # the final model competes for best/ too
+    if evaluator is not None:
+        # The final model competes for best/ too (again after such a kill: resuming
+        # dropped the evaluation row of the checkpoint's step).
+        evaluator.evaluate()
     run.checkpoint()
     model.save(run_dir / MODEL_FILE)
     if isinstance(env, VecNormalize):

@@ -64,7 +64,8 @@ def save_then_die(*args, **kwargs):
     global count
     folder = saved(*args, **kwargs)
     count += 1
-    if count == {kill}:
+    final = "resume" in kwargs and args[0].num_timesteps >= {total}
+    if count == {kill} or (final and {kill} == 0):
         os.kill(os.getpid(), signal.SIGKILL)
     return folder
 
@@ -100,7 +101,7 @@ def test_a_run_killed_at_a_checkpoint_resumes_to_the_same_run(tmp_path, variant)
     whole, _ = train(load_experiment(None, overrides), tmp_path / "whole", overrides,
                      progress_bar=False)
 
-    script = textwrap.dedent(_KILLED.format(kill=KILL_AFTER_CHECKPOINTS))
+    script = textwrap.dedent(_KILLED.format(kill=KILL_AFTER_CHECKPOINTS, total=768))
     process = subprocess.run(
         [sys.executable, "-c", script, str(tmp_path / "killed"), *overrides],
         capture_output=True, timeout=600,
@@ -132,3 +133,26 @@ def test_a_run_killed_at_a_checkpoint_resumes_to_the_same_run(tmp_path, variant)
     with pytest.raises(FinishedRunError, match="is finished"):
         train(None, resume=killed, progress_bar=False)
     assert before == {p: p.read_bytes() for p in killed.rglob("*") if p.is_file()}
+
+
+def test_a_run_killed_after_its_final_checkpoint_resumes_to_the_same_run(tmp_path):
+    """Killed between its last checkpoint (all 768 steps, the final evaluation written)
+    and its metrics: the resume trains nothing, evaluates the final model again in place
+    of the row it drops, and ends as the uninterrupted run does."""
+    whole, _ = train(load_experiment(None, RUN), tmp_path / "whole", RUN, progress_bar=False)
+    script = textwrap.dedent(_KILLED.format(kill=0, total=768))
+    process = subprocess.run(
+        [sys.executable, "-c", script, str(tmp_path / "killed"), *RUN],
+        capture_output=True, timeout=600,
+    )
+    assert process.returncode == -9, process.stderr.decode()
+    (killed,) = (tmp_path / "killed").glob("*/*")
+    state = json.loads((killed / CHECKPOINT / "state.json").read_text())
+    assert state["num_timesteps"] == 768 and not (killed / "metrics.json").exists()
+
+    train(None, resume=killed, progress_bar=False)
+
+    for name, tensor in _weights(whole).items():
+        assert torch.equal(tensor, _weights(killed)[name]), name
+    assert (killed / EVALUATIONS_FILE).read_text() == (whole / EVALUATIONS_FILE).read_text()
+    assert _metrics(killed) == _metrics(whole)
