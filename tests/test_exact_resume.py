@@ -95,23 +95,31 @@ def _metrics(run_dir: Path) -> dict:
     return metrics
 
 
-@pytest.mark.parametrize("variant", sorted(VARIANTS))
-def test_a_run_killed_at_a_checkpoint_resumes_to_the_same_run(tmp_path, variant):
-    overrides = (*RUN, *VARIANTS[variant])
-    whole, _ = train(load_experiment(None, overrides), tmp_path / "whole", overrides,
-                     progress_bar=False)
-
-    script = textwrap.dedent(_KILLED.format(kill=KILL_AFTER_CHECKPOINTS, total=768))
+def _whole_and_resumed(tmp_path: Path, overrides: tuple, kill: int, at: int) -> tuple[Path, Path]:
+    """The uninterrupted run, and the same run SIGKILLed after checkpoint ``kill`` (0:
+    after its final one), checked to have died at step ``at`` without its metrics, then
+    resumed."""
+    whole, _ = train(
+        load_experiment(None, overrides), tmp_path / "whole", overrides, progress_bar=False
+    )
+    script = textwrap.dedent(_KILLED.format(kill=kill, total=768))
     process = subprocess.run(
         [sys.executable, "-c", script, str(tmp_path / "killed"), *overrides],
-        capture_output=True, timeout=600,
+        capture_output=True,
+        timeout=600,
     )
     assert process.returncode == -9, process.stderr.decode()
     (killed,) = (tmp_path / "killed").glob("*/*")
     state = json.loads((killed / CHECKPOINT / "state.json").read_text())
-    assert state["num_timesteps"] == 256 and not (killed / "metrics.json").exists()
-
+    assert state["num_timesteps"] == at and not (killed / "metrics.json").exists()
     train(None, resume=killed, progress_bar=False)
+    return whole, killed
+
+
+@pytest.mark.parametrize("variant", sorted(VARIANTS))
+def test_a_run_killed_at_a_checkpoint_resumes_to_the_same_run(tmp_path, variant):
+    overrides = (*RUN, *VARIANTS[variant])
+    whole, killed = _whole_and_resumed(tmp_path, overrides, KILL_AFTER_CHECKPOINTS, 256)
 
     for name, tensor in _weights(whole).items():
         assert torch.equal(tensor, _weights(killed)[name]), name
@@ -139,19 +147,7 @@ def test_a_run_killed_after_its_final_checkpoint_resumes_to_the_same_run(tmp_pat
     """Killed between its last checkpoint (all 768 steps, the final evaluation written)
     and its metrics: the resume trains nothing, evaluates the final model again in place
     of the row it drops, and ends as the uninterrupted run does."""
-    whole, _ = train(load_experiment(None, RUN), tmp_path / "whole", RUN, progress_bar=False)
-    script = textwrap.dedent(_KILLED.format(kill=0, total=768))
-    process = subprocess.run(
-        [sys.executable, "-c", script, str(tmp_path / "killed"), *RUN],
-        capture_output=True, timeout=600,
-    )
-    assert process.returncode == -9, process.stderr.decode()
-    (killed,) = (tmp_path / "killed").glob("*/*")
-    state = json.loads((killed / CHECKPOINT / "state.json").read_text())
-    assert state["num_timesteps"] == 768 and not (killed / "metrics.json").exists()
-
-    train(None, resume=killed, progress_bar=False)
-
+    whole, killed = _whole_and_resumed(tmp_path, RUN, 0, 768)
     for name, tensor in _weights(whole).items():
         assert torch.equal(tensor, _weights(killed)[name]), name
     assert (killed / EVALUATIONS_FILE).read_text() == (whole / EVALUATIONS_FILE).read_text()
