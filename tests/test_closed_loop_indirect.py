@@ -199,3 +199,21 @@ def test_sensed_scales_give_the_burning_groups_total_thrust_and_flow():
     assert math.isclose(sensed.thrust[burning[0]], sensed.thrust[burning[1]])
     for g in set(range(4)) - set(burning):
         assert (sensed.thrust[g], sensed.isp[g]) == (known.thrust[g], known.isp[g])
+
+
+def test_a_replan_that_fails_otherwise_is_counted_and_the_flight_flies_on(nominal, monkeypatch):
+    """Under a thrust loss the direct method's guess may fly into the ground (the
+    atmosphere model refuses the altitude): that re-plan fails like one that does not
+    converge, it is not a traceback, and the last plan is flown on."""
+    from ascentgym.envs.physics.atmosphere import AltitudeOutOfRangeError
+
+    def falls(*_):
+        raise AltitudeOutOfRangeError("altitude -8336 m is outside the range")
+
+    shooting, _ = nominal
+    law = ClosedLoopOptimum(initial=shooting)
+    monkeypatch.setattr(law, "_indirect", falls)
+    monkeypatch.setattr(law, "_direct", falls)
+    info = fly(gym.make("ascentgym/Ascent-v0"), law, seed=0).info
+    assert info["cut_off"] and law.replans and law.failures == len(law.replans)
+    assert all("outside the range" in r.message for r in law.replans)

@@ -45,7 +45,10 @@ Rules that keep re-plans well posed:
 
 * no interval re-plan within ``staging_guard_s`` of a predicted staging (the staging
   re-plan follows it), nor when the plan ends within ``min_horizon_s`` (terminal phase);
-* a re-plan that does not converge (or plans outside the action range) is counted in
+* a re-plan that does not converge, plans outside the action range or fails otherwise
+  (:data:`~ascentgym.baselines.optimal.errors.SOLVE_FAILURES`: under a thrust loss the
+  direct method's guess, flown from the state on the sensed engine, may fall into the
+  ground) is counted in
   :attr:`ClosedLoopOptimum.replans` (``converged = False``, with the solver's message)
   and the last plan is flown on.
 """
@@ -59,7 +62,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from ascentgym.baselines.guidance.open_loop import pitch_action
-from ascentgym.baselines.optimal.errors import NotConvergedError
+from ascentgym.baselines.optimal.errors import SOLVE_FAILURES, NotConvergedError
 from ascentgym.baselines.optimal.phases import timeline_phases
 from ascentgym.baselines.optimal.pitch_bounds import PitchBounds
 from ascentgym.baselines.optimal.plan import Plan, make_plan
@@ -383,9 +386,9 @@ class ClosedLoopOptimum:
         for method in ("indirect", "direct") if self.method == "indirect" else ("direct",):
             try:
                 solution, iterations = getattr(self, f"_{method}")(planning, flight)
-            except NotConvergedError as error:
+            except SOLVE_FAILURES as error:  # e.g. a direct guess flown into the ground
                 messages.append(f"{method}: {error}")
-                iterations = error.iterations
+                iterations = getattr(error, "iterations", -1)
                 continue
             plan = make_plan(planning, solution)
             if plan.peak_dynamic_pressure_pa > limit_pa * (1.0 + _Q_TOLERANCE):

@@ -1,8 +1,10 @@
-"""The error both optimal-control methods raise when a solve does not converge."""
+"""The error both optimal-control methods raise when a solve does not converge, and what
+a failed solve may raise."""
 
 from __future__ import annotations
 
 import numpy as np
+from ascentgym.envs.physics.integrators import IntegrationError
 
 
 class NotConvergedError(RuntimeError):
@@ -21,3 +23,10 @@ class NotConvergedError(RuntimeError):
         self.residuals, self.unknowns, self.iterations = residuals, unknowns, iterations
         self.progress = progress
         super().__init__(f"{message}; residuals {np.array2string(residuals, precision=3)}")
+
+
+#: What a failed solve raises: not converged, a problem the method cannot take (ValueError,
+#: e.g. a fairing jettisoned at an altitude), a flight out of the models' range
+#: (ValueError, e.g. a guess flown below the atmosphere's floor; IntegrationError) or a
+#: floating-point overflow.
+SOLVE_FAILURES = (NotConvergedError, ValueError, IntegrationError, ArithmeticError)

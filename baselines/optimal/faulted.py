@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from ascentgym.baselines.optimal.errors import NotConvergedError
+from ascentgym.baselines.optimal.errors import SOLVE_FAILURES
 from ascentgym.baselines.optimal.indirect_ascent import (
     ShootingSolution,
     resolve,
@@ -37,7 +37,6 @@ from ascentgym.baselines.optimal.indirect_ascent import (
 )
 from ascentgym.baselines.optimal.phases import optimisation_start
 from ascentgym.baselines.optimal.replay import replay_directions
-from ascentgym.envs.physics.integrators import IntegrationError
 from ascentgym.envs.physics.scenario import Scenario, build_scenario
 from ascentgym.envs.physics.specs import TargetSpec
 from ascentgym.envs.physics.vehicle import Fault, VehicleModel
@@ -45,8 +44,6 @@ from ascentgym.envs.physics.vehicle import Fault, VehicleModel
 #: The orbits a faulted optimum tries, best first; ``LOST`` when none is reached.
 ORBITS = ("target", "rescue")
 LOST = "lost"
-#: What a failed solve raises (as in :mod:`.optimum`).
-_FAILURES = (NotConvergedError, ValueError, IntegrationError, ArithmeticError)
 
 
 @dataclass(frozen=True)
@@ -112,7 +109,7 @@ def faulted_optimum(
     messages: list[str] = []
     try:
         scenario, start_s, state = fault_start(unfaulted, faulted_vehicle, fault)
-    except _FAILURES as error:  # e.g. a vehicle too weak to end its vertical rise
+    except SOLVE_FAILURES as error:  # e.g. a vehicle too weak to end its vertical rise
         messages.append(f"start: {error}")
         return FaultedOptimum(fault, LOST, fault.time_s, np.full(7, math.nan), math.nan, None,
                               tuple(messages))
@@ -138,10 +135,10 @@ def _solved(
     ``unfaulted``, else cold; ``None`` (the reasons in ``messages``) when neither works."""
     try:
         return resolve(replace(unfaulted, scenario=scenario), start_s, state)
-    except _FAILURES as error:
+    except SOLVE_FAILURES as error:
         messages.append(f"{orbit}, warm: {error}")
     try:
         return solve_indirect_from(scenario, start_s, state)
-    except _FAILURES as error:
+    except SOLVE_FAILURES as error:
         messages.append(f"{orbit}, cold: {error}")
     return None

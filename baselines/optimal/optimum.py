@@ -19,17 +19,12 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from ascentgym.baselines.optimal.errors import NotConvergedError
+from ascentgym.baselines.optimal.errors import SOLVE_FAILURES
 from ascentgym.baselines.optimal.indirect import solve_horizontal_minimum_time
 from ascentgym.baselines.optimal.phases import starts_in_orbit
-from ascentgym.envs.physics.integrators import IntegrationError
 from ascentgym.envs.physics.scenario import HorizontalTarget, Scenario
 
 Method = Literal["indirect", "direct"]
-#: What a failed solve raises: not converged, a problem the method cannot take (ValueError,
-#: e.g. a fairing jettisoned at an altitude), a flight out of the models' range
-#: (ValueError, IntegrationError) or a floating-point overflow.
-_FAILURES = (NotConvergedError, ValueError, IntegrationError, ArithmeticError)
 
 
 @dataclass(frozen=True)
@@ -78,7 +73,7 @@ def solve_optimum(
     started = time.perf_counter()
     try:
         return _solved(scenario, method, intervals, optimize_coasts)
-    except _FAILURES as error:
+    except SOLVE_FAILURES as error:
         return _failed(method, error, time.perf_counter() - started)
 
 
