@@ -217,3 +217,25 @@ def test_a_replan_that_fails_otherwise_is_counted_and_the_flight_flies_on(nomina
     info = fly(gym.make("ascentgym/Ascent-v0"), law, seed=0).info
     assert info["cut_off"] and law.replans and law.failures == len(law.replans)
     assert all("outside the range" in r.message for r in law.replans)
+
+
+def test_a_plan_that_cannot_be_made_is_a_failed_replan(nominal, monkeypatch):
+    """A solution whose plan cannot be built (a faulted flight's plan whose mass ratio
+    gave ``math domain error`` in its delta-v budget) fails that method like a solve."""
+    import ascentgym.baselines.guidance.closed_loop as closed_loop
+
+    made = closed_loop.make_plan
+    calls = []
+
+    def first_only(*args):
+        calls.append(1)
+        if len(calls) > 1:  # the episode's nominal plan, then every re-plan's
+            raise ValueError("math domain error")
+        return made(*args)
+
+    shooting, _ = nominal
+    law = ClosedLoopOptimum(initial=shooting)
+    monkeypatch.setattr(closed_loop, "make_plan", first_only)
+    info = fly(gym.make("ascentgym/Ascent-v0"), law, seed=0).info
+    assert info["cut_off"] and law.replans and law.failures == len(law.replans)
+    assert all("math domain error" in r.message for r in law.replans)

@@ -386,11 +386,11 @@ class ClosedLoopOptimum:
         for method in ("indirect", "direct") if self.method == "indirect" else ("direct",):
             try:
                 solution, iterations = getattr(self, f"_{method}")(planning, flight)
+                plan = make_plan(planning, solution)  # e.g. a mass that ends below zero
             except SOLVE_FAILURES as error:  # e.g. a direct guess flown into the ground
                 messages.append(f"{method}: {error}")
                 iterations = getattr(error, "iterations", -1)
                 continue
-            plan = make_plan(planning, solution)
             if plan.peak_dynamic_pressure_pa > limit_pa * (1.0 + _Q_TOLERANCE):
                 peak_kpa = plan.peak_dynamic_pressure_pa / 1e3
                 messages.append(f"{method}: the plan peaks at {peak_kpa:.1f} kPa")
