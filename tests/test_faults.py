@@ -105,6 +105,19 @@ def test_a_late_separation_delays_every_later_ignition(spec):
     )
 
 
+def test_a_stretched_booster_burn_holds_the_first_stage_until_the_boosters_go(spec):
+    # A 93 % strap-on loss at 18 s stretches their burn to 396 s, past stage 1's burnout.
+    # This draw (found flying training.faults) once made the first stage wait by
+    # t + (t_b - t), one ulp short of the boosters' separation, and the timeline check
+    # refused the vehicle it had built.
+    thrust = (1.0085214226421269, 1.000339281824371, 1.0001374958361842, 0.9928542027896704)
+    fault = Fault("thrust_loss", BOOSTERS, 18.237158521749954, 0.9323318650260302)
+    faulted = build_vehicle(spec.vehicle, Dispersion(thrust=thrust), fault)
+    boosters, stage1 = faulted.groups[BOOSTERS], faulted.groups[STAGE1]
+    assert stage1.burnout_time_s < boosters.separation_time_s == stage1.separation_time_s
+    assert faulted.groups[STAGE2].ignition_time_s == boosters.separation_time_s
+
+
 def test_a_fault_outside_the_burn_is_refused(spec):
     with pytest.raises(ValueError, match="outside its burn"):
         build_vehicle(spec.vehicle, fault=Fault("thrust_loss", BOOSTERS, 100.0, 0.5))

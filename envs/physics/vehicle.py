@@ -360,10 +360,11 @@ def _build_groups(
             struck(number),
         )
         if number == 0 and fault is not None and boosters and not last:
-            # Under a fault the first stage waits for its boosters to go.
-            wait = max(b.separation_time_s for b in boosters) - group.separation_time_s
-            if wait > 0.0:
-                group = replace(group, separation_time_s=group.separation_time_s + wait)
+            # Under a fault the first stage waits for its boosters to go: it takes their
+            # separation time itself (t + (t_b - t) need not round to t_b).
+            boosters_gone = max(b.separation_time_s for b in boosters)
+            if boosters_gone > group.separation_time_s:
+                group = replace(group, separation_time_s=boosters_gone)
         stages.append(group)
         ignition = group.separation_time_s
     return stages + boosters
