@@ -158,6 +158,8 @@ class BestModelCallback(BaseCallback):
     def _dispersed_env(self) -> AscentVectorEnv:
         if self._dispersed is None:
             spec = replace(self.spec, dispersions=replace(self.spec.dispersions, enabled=True))
+            if spec.training.faults:  # a faults run is picked on faulted flights
+                spec = replace(spec, faults=replace(spec.faults, enabled=True))
             self._dispersed = AscentVectorEnv(
                 self.spec.training.eval_episodes,
                 spec,

@@ -82,10 +82,13 @@ def reference_start_fraction(spec: ExperimentSpec, progress: float) -> float:
 
 def make_training_env(spec: ExperimentSpec) -> VecEnv:
     """The batched env for training: the SB3 adapter, episode statistics, normalisation;
-    its copies draw the dispersions with ``training.dispersions``."""
+    its copies draw the dispersions with ``training.dispersions`` and the faults with
+    ``training.faults``."""
     flown = spec
     if spec.training.dispersions:
-        flown = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+        flown = replace(flown, dispersions=replace(flown.dispersions, enabled=True))
+    if spec.training.faults:
+        flown = replace(flown, faults=replace(flown.faults, enabled=True))
     copies = AscentSB3VecEnv(spec.ppo.n_envs, flown)
     if spec.training.reference_start_fraction > 0:
         copies.vector_env.set_reference_starts(

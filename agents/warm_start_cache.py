@@ -41,7 +41,7 @@ PPO_PHASE_KEYS: dict[str, tuple[str, ...]] = {
         "checkpoint_every_steps", "eval_every_steps", "eval_episodes", "curriculum_start_scale",
         "curriculum_fraction", "curriculum", "curriculum_success_rate", "curriculum_shrink",
         "reference_start_fraction", "reference_start_max_s", "reference_start_anneal_fraction",
-        "imitation_critic_steps",
+        "imitation_critic_steps", "faults",
     ),
 }
 #: The actor's fitted parameters (the noise ``log_std`` is ``ppo.log_std_init``'s).

@@ -272,6 +272,12 @@ class TrainingSpec:
     #: experiment's env is nominal (``dispersions.enabled = false``): only the training
     #: copies draw them; the nominal evaluations stay nominal.
     dispersions: bool = False
+    #: Train under the ``[faults]`` table's draws even when the experiment's env has them
+    #: off (``faults.enabled = false``): the PPO phase's training copies, and the
+    #: selection's dispersed flights (``eval_episodes``), draw them; the nominal
+    #: evaluation, the imitation warm start and reference-started episodes (which fly
+    #: the unfaulted optimum's flight) stay unfaulted.
+    faults: bool = False
     #: Fly the nominal mission deterministically this often and keep the best model
     #: (``best/``, ``evaluations.csv``); 0: never.
     eval_every_steps: int = field(default=0, metadata=bounded(ge=0))
