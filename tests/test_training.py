@@ -285,6 +285,27 @@ def test_gsde_settings_reach_the_ppo_model(tmp_path):
         load_experiment(None, ["ppo.sde_sample_freq=-2"])
 
 
+def test_training_faults_reach_the_training_copies_and_the_selection_flights_only():
+    """training.faults: the copies PPO trains on draw the [faults] table's faults, and so
+    do the selection's dispersed flights; the experiment's own env stays unfaulted."""
+    from ascentgym.agents.best_model import BestModelCallback
+    from ascentgym.agents.train import make_training_env
+
+    pad = ("ppo.n_envs=16", "training.reference_start_fraction=0")  # (those fly no fault)
+    spec = _tiny(*pad, "training.faults=true", "training.eval_episodes=16")
+    assert not spec.faults.enabled
+    faulted = make_training_env(spec)
+    faulted.reset()
+    # The default [faults] probabilities sum to 1, and each kind can strike this vehicle.
+    assert all(f is not None for f in faulted.unwrapped.vector_env.task.faults)
+    selection = BestModelCallback(spec, Path("unused"), every_steps=1)._dispersed_env()
+    selection.reset(seed=0)
+    assert all(f is not None for f in selection.task.faults)
+    unfaulted = make_training_env(_tiny(*pad))
+    unfaulted.reset()
+    assert all(f is None for f in unfaulted.unwrapped.vector_env.task.faults)
+
+
 def _ended(
     cut_off: bool, crashed: bool, violated: bool, widened: bool = False, start_s: float = 0.0
 ) -> dict:

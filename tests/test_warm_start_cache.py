@@ -25,7 +25,7 @@ def test_the_key_leaves_out_only_what_acts_after_the_warm_start():
     key = warm_start_key(load_experiment(None, DAGGER))
     for ppo_phase in ("ppo.learning_rate=3e-5", "ppo.log_std_init=-3",
                       "training.reference_start_max_s=300", "training.eval_every_steps=500",
-                      "training.imitation_critic_steps=7", "name=other"):
+                      "training.imitation_critic_steps=7", "training.faults=true", "name=other"):
         assert warm_start_key(load_experiment(None, (*DAGGER, ppo_phase))) == key, ppo_phase
     for warm in ("seed=1", "training.imitation_epochs=41", "ppo.net_arch=[32, 32]",
                  "training.imitation_dagger_flights=2", "dispersions.thrust_sigma=0.02",
