@@ -352,6 +352,44 @@ def test_cutoff_at_the_target_energy(default_scenario, default_flight):
     np.testing.assert_array_equal(flight.y, y)
 
 
+def test_aim_cuts_the_engine_off_at_a_lower_energy(default_scenario):
+    """Guidance's abort to a lower orbit (Flight.aim): the cutoff comes at the aimed
+    energy, a 412 km circular orbit's (vis-viva, -mu / 2a), to 1e-9 as at the target's; a
+    flight already above the aimed energy is cut off at once, where it is."""
+    rescue = -WGS84_GM / (2.0 * (WGS84_A + 412e3))
+    flight, _ = _fly(default_scenario, t_max=200.0)
+    flight.aim(rescue)
+    assert not flight.cut_off and _energy(flight.y) < rescue
+    while not (flight.cut_off or flight.crashed):
+        flight.advance(1.0, Steering(PITCH))
+    assert flight.cut_off and not flight.crashed
+    assert abs(_energy(flight.y) / rescue - 1.0) < 1e-9
+    late, _ = _fly(default_scenario, t_max=200.0)
+    t, y = float(late.t), late.y.copy()
+    late.aim(_energy(y) - 1.0)
+    assert late.cut_off and late.t == t
+    np.testing.assert_array_equal(late.y, y)
+    assert all(a == 0.0 for a in late.params.active)
+
+
+def test_aim_in_a_batch_moves_only_its_rows_and_a_restart_takes_the_target_again(
+    default_scenario,
+):
+    vehicle = default_scenario.vehicle
+    batch = Flight(default_scenario, ops=ARRAY)
+    batch.start([vehicle] * 3)
+    rescue = -WGS84_GM / (2.0 * (WGS84_A + 412e3))
+    batch.aim(rescue, rows=np.array([1]))
+    target = default_scenario.target_energy
+    np.testing.assert_array_equal(batch.cutoff_energy, [target, rescue, target])
+    while not np.all(batch.cut_off | batch.crashed):
+        batch.advance(1.0, Steering(np.full(3, PITCH)))
+    energies = [_energy(batch.y[i]) for i in range(3)]
+    np.testing.assert_allclose(energies, [target, rescue, target], rtol=1e-9)
+    batch.restart(np.array([1]), [vehicle])
+    np.testing.assert_array_equal(batch.cutoff_energy, [target] * 3)
+
+
 # ---------------------------------------------------------------------------- Kepler coast
 
 

@@ -263,7 +263,12 @@ def test_peg_is_a_law_of_the_harness():
 
 @pytest.mark.parametrize(
     ("field", "value", "message"),
-    [("tolerance_s", 0.0, "tolerance_s"), ("engage_stage", 0, "engage_stage")],
+    [
+        ("tolerance_s", 0.0, "tolerance_s"),
+        ("engage_stage", 0, "engage_stage"),
+        ("abort_after_cycles", -1, "abort_after_cycles"),
+        ("abort_shortfall", -0.1, "abort_shortfall"),
+    ],
 )
 def test_bad_settings_are_clear_errors(field, value, message):
     with pytest.raises(ValueError, match=message):
@@ -274,3 +279,36 @@ def test_bad_settings_are_clear_errors(field, value, message):
 def test_an_envelope_margin_outside_0_1_is_refused_before_tuning(margin):
     with pytest.raises(ValueError, match="envelope_margin"):
         tuned_peg(None, envelope_margin=margin)
+
+
+# ---------------------------------------------------------------------- abort to orbit
+NO_IGNITION = (
+    "faults.enabled=true",
+    "faults.no_ignition_probability=1",
+    "faults.thrust_loss_probability=0",
+    "faults.late_separation_probability=0",
+)
+
+
+def test_peg_aborts_to_the_rescue_orbit_when_the_boosters_do_not_ignite():
+    """Without its strap-ons the vehicle cannot reach 500 km (it needs 3.35 s more of stage
+    3, docs/faults.md), but it can reach a 412 km circular orbit: PEG retargets it and the
+    engine is cut at its energy; without a [rescue] PEG flies on to burnout, short."""
+    rescue = "mission.rescue.circular_altitude_km=412.0"
+    env = make_env(load_experiment(None, (*NO_IGNITION, rescue)))
+    law = PoweredExplicitGuidance()
+    info = fly(env, law, seed=0).info
+    assert info["fault_kind"] == "no_ignition"
+    assert law.aborted_s is not None and info["cut_off"]
+    assert info["is_rescued"] and not info["is_success"]
+    assert abs(info["perigee_altitude_m"] - 412e3) < 5e3
+    assert abs(info["apogee_altitude_m"] - 412e3) < 5e3
+    alone = PoweredExplicitGuidance()
+    info = fly(make_env(load_experiment(None, NO_IGNITION)), alone, seed=0).info
+    assert alone.aborted_s is None and not info["cut_off"] and not info["is_success"]
+
+
+def test_peg_does_not_abort_a_flight_that_can_reach_the_target():
+    env = make_env(load_experiment(None, ["mission.rescue.circular_altitude_km=412.0"]))
+    law = PoweredExplicitGuidance()
+    assert fly(env, law, seed=0).info["is_success"] and law.aborted_s is None

@@ -119,7 +119,8 @@ class PegSolution:
     (``time_s``, ``position_m``, ``velocity_mps``), ``vgo``, the desired cutoff position
     ``rd``, the biases ``rbias``, ``rgrav``, ``tgo_s``, the steering law (``lam``,
     ``lam_dot`` in 1/s, ``t_lambda_s``), whether it ``converged`` and whether the vehicle
-    is ``capable`` of the velocity to be gained."""
+    is ``capable`` of the velocity to be gained; if not, ``shortfall_mps``: by how much the
+    burns left (their ideal delta-v) fall short of it."""
 
     time_s: float
     position_m: np.ndarray
@@ -134,6 +135,7 @@ class PegSolution:
     t_lambda_s: float
     converged: bool = False
     capable: bool = True
+    shortfall_mps: float = 0.0
 
     def direction(self, t_s: float) -> np.ndarray:
         """Unit thrust direction of the linear-tangent law at time ``t_s`` (s)."""
@@ -219,7 +221,9 @@ def peg_cycle(
     vgo = previous.vgo - sensed
     if thrust_sensed and dt > 0.0 and arcs and arcs[0].thrusting:
         arcs = [measured_arc(arcs[0], float(np.linalg.norm(sensed)) / dt, dt), *arcs[1:]]
-    arcs_flown, capable = time_to_go(arcs, float(np.linalg.norm(vgo)))
+    speed_to_go = float(np.linalg.norm(vgo))
+    arcs_flown, capable = time_to_go(arcs, speed_to_go)
+    shortfall = 0.0 if capable else speed_to_go - sum(a.delta_v_mps() for a in arcs)
     thrust = thrust_integrals(arcs_flown)
     tgo = thrust.tgo_s
     if tgo <= 0.0 or thrust.L <= 0.0:
@@ -260,6 +264,7 @@ def peg_cycle(
         time_s + k,
         converged,
         capable,
+        shortfall,
     )
 
 

@@ -37,8 +37,7 @@ from ascentgym.baselines.optimal.indirect_ascent import (
 )
 from ascentgym.baselines.optimal.phases import optimisation_start
 from ascentgym.baselines.optimal.replay import replay_directions
-from ascentgym.envs.physics.scenario import Scenario, build_scenario
-from ascentgym.envs.physics.specs import TargetSpec
+from ascentgym.envs.physics.scenario import Scenario, rescue_scenario
 from ascentgym.envs.physics.vehicle import Fault, VehicleModel
 
 #: The orbits a faulted optimum tries, best first; ``LOST`` when none is reached.
@@ -60,28 +59,6 @@ class FaultedOptimum:
     final_mass_kg: float
     solution: ShootingSolution | None
     messages: tuple[str, ...]
-
-
-def rescue_scenario(scenario: Scenario) -> Scenario | None:
-    """``scenario`` with its target set to the mission's rescue orbit (circular at the
-    rescue altitude, the target's inclination and node sense); ``None`` without one."""
-    mission = scenario.mission_spec
-    if mission.rescue is None:
-        return None
-    target = TargetSpec(
-        kind="circular",
-        altitude_km=mission.rescue.altitude_km,
-        inclination_deg=mission.target.inclination_deg,
-        ascending=mission.target.ascending,
-    )
-    rebuilt = build_scenario(scenario.vehicle_spec, replace(mission, target=target, rescue=None))
-    return replace(
-        rebuilt,
-        mission_spec=replace(rebuilt.mission_spec, rescue=mission.rescue),
-        vehicle=scenario.vehicle,
-        wind=scenario.wind,
-        initial_state=scenario.initial_state,
-    )
 
 
 def fault_start(

@@ -207,6 +207,9 @@ class Flight:
         self.rising = per_flight([self.scenario.vertical_rise_altitude_m > 0 or timed] * self.n)
         self.engine_on = per_flight([True] * self.n)
         self.cut_off = per_flight([False] * self.n)
+        #: Specific orbital energy at which each flight's engine is cut, J/kg: the
+        #: target's, or a lower orbit's once guidance has aimed there (:meth:`aim`).
+        self.cutoff_energy = per_flight([self.target_energy] * self.n)
         self.crashed = per_flight([False] * self.n)
         self.next_event_time = per_flight([0.0] * self.n)  # the ignitions at t = 0
         self._event_values: tuple[Any, dict[str, Any]] = (None, {})
@@ -232,6 +235,29 @@ class Flight:
         vehicle parameters, so they fly on exactly as those flights would."""
         _copy_rows(self, source, _PER_FLIGHT, rows, source_rows)
         _copy_rows(self.params, source.params, _PARAMS, rows, source_rows)
+        self._event_values = (None, {})
+
+    def aim(self, energy_j_kg: float, rows: Any = None) -> None:
+        """Cut the engine off at the specific orbital energy ``energy_j_kg`` (J/kg) from
+        now on, in place of the target's: a guidance law's abort to a lower orbit (the
+        flights ``rows`` of a batch, a mask or indices; default all). A flight already at
+        or above that energy is cut off now."""
+        ops = self.ops
+        if ops.is_array:
+            aimed = np.zeros(self.n, dtype=bool)
+            aimed[np.arange(self.n) if rows is None else rows] = True
+            self.cutoff_energy = np.where(aimed, energy_j_kg, self.cutoff_energy)
+        else:
+            aimed = True
+            self.cutoff_energy = energy_j_kg
+        x, y, z, vx, vy, vz = components(self.y, 6)
+        energy = 0.5 * (vx * vx + vy * vy + vz * vz) - self.scenario.mu / ops.sqrt(
+            x * x + y * y + z * z
+        )
+        flying = ops.logical_not(ops.logical_or(self.cut_off, self.crashed))
+        due = ops.logical_and(ops.logical_and(aimed, flying), energy >= energy_j_kg)
+        if np.any(due):
+            self._apply_state_event(CUTOFF, due)
         self._event_values = (None, {})
 
     def carry(self) -> dict[str, Any]:
@@ -346,8 +372,13 @@ class Flight:
         return f
 
     # ------------------------------------------------------------------ events
-    def state_event_values(self, state: np.ndarray, ops: Ops) -> dict[str, Any]:
-        """Event functions (each crosses zero from below when its event happens)."""
+    def state_event_values(
+        self, state: np.ndarray, ops: Ops, cutoff_energy: Any = None
+    ) -> dict[str, Any]:
+        """Event functions (each crosses zero from below when its event happens);
+        ``cutoff_energy`` (J/kg) of the rows of ``state``, default every flight's."""
+        if cutoff_energy is None:
+            cutoff_energy = self.cutoff_energy
         x, y, z, vx, vy, vz = components(state, 6)
         h = self.scenario.body.altitude(x, y, z, ops)
         r = ops.sqrt(x * x + y * y + z * z)
@@ -355,7 +386,7 @@ class Flight:
         return {
             FAIRING: (h - self.fairing_altitude_m) * 1e-3,
             RISE_END: (h - self.rise_end_altitude_m) * 1e-3,
-            CUTOFF: (energy - self.target_energy) * 1e-6,
+            CUTOFF: (energy - cutoff_energy) * 1e-6,
             GROUND: -h * 1e-3,
         }
 
@@ -557,7 +588,8 @@ class Flight:
         ops = self.ops
         if not ops.is_array:
             return self._secant(
-                t0, y0, h, fraction, kind_of, self.params, steering, self.rising, SCALAR
+                t0, y0, h, fraction, kind_of, self.params, steering, self.rising, SCALAR,
+                self.cutoff_energy,
             )
         pitch = steering.pitch_rad + 0.0 * h
         yaw = steering.yaw_offset_rad + 0.0 * h
@@ -574,6 +606,7 @@ class Flight:
                 Steering(take(pitch), take(yaw)),
                 take(self.rising),
                 ops,
+                take(self.cutoff_energy),
             )
 
         if ops.traced:
@@ -589,14 +622,15 @@ class Flight:
             h_event[rows], y_event[rows] = on_rows(lambda a: np.asarray(a)[rows], ARRAY)
         return h_event, y_event
 
-    def _secant(self, t0, y0, h, fraction, kinds, params, steering, rising, ops):
+    def _secant(self, t0, y0, h, fraction, kinds, params, steering, rising, ops, cutoff_energy):
         """Secant iteration on the step fraction ``s`` of ``h`` until the event function of
-        ``kinds`` (masks per event kind) is zero; starts from the linear guess ``fraction``.
-        Returns the step ``s h`` and the state there."""
+        ``kinds`` (masks per event kind) is zero; starts from the linear guess ``fraction``
+        (``cutoff_energy``: the rows' own, J/kg). Returns the step ``s h`` and the state
+        there."""
         f = self.rhs(params, steering, rising, ops)
 
         def event_value(y):
-            values = self.state_event_values(y, ops)
+            values = self.state_event_values(y, ops, cutoff_energy)
             total = 0.0
             for kind, mask in kinds.items():
                 total = total + ops.where(mask, values[kind], 0.0)
@@ -653,6 +687,7 @@ _PER_FLIGHT = (
     "rising",
     "engine_on",
     "cut_off",
+    "cutoff_energy",
     "crashed",
     "dynamic_pressure",
     "max_dynamic_pressure",

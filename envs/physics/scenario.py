@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -11,7 +11,7 @@ import numpy as np
 from . import atmosphere as atm
 from . import earth
 from .orbit import CircularTarget, ElementsTarget, raan_through_site, target_plane_normal
-from .specs import MissionSpec, VehicleSpec
+from .specs import MissionSpec, TargetSpec, VehicleSpec
 from .vehicle import Dispersion, Fault, VehicleModel, build_vehicle
 
 
@@ -209,4 +209,26 @@ def build_scenario(vehicle_spec: VehicleSpec, mission: MissionSpec) -> Scenario:
         perigee_tolerance_m=tol.perigee_km * 1e3,
         apogee_tolerance_m=tol.apogee_km * 1e3,
         inclination_tolerance_rad=math.radians(tol.inclination_deg),
+    )
+
+
+def rescue_scenario(scenario: Scenario) -> Scenario | None:
+    """``scenario`` with its target set to the mission's rescue orbit (circular at the
+    rescue altitude, the target's inclination and node sense); ``None`` without one."""
+    mission = scenario.mission_spec
+    if mission.rescue is None:
+        return None
+    target = TargetSpec(
+        kind="circular",
+        altitude_km=mission.rescue.altitude_km,
+        inclination_deg=mission.target.inclination_deg,
+        ascending=mission.target.ascending,
+    )
+    rebuilt = build_scenario(scenario.vehicle_spec, replace(mission, target=target, rescue=None))
+    return replace(
+        rebuilt,
+        mission_spec=replace(rebuilt.mission_spec, rescue=mission.rescue),
+        vehicle=scenario.vehicle,
+        wind=scenario.wind,
+        initial_state=scenario.initial_state,
     )
