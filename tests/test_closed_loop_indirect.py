@@ -239,3 +239,32 @@ def test_a_plan_that_cannot_be_made_is_a_failed_replan(nominal, monkeypatch):
     info = fly(gym.make("ascentgym/Ascent-v0"), law, seed=0).info
     assert info["cut_off"] and law.replans and law.failures == len(law.replans)
     assert all("math domain error" in r.message for r in law.replans)
+
+
+def test_a_flight_that_cannot_reach_the_target_replans_to_the_rescue_orbit(nominal):
+    """Strap-ons that do not ignite leave 500 km out of reach (3.35 s of stage 3 short,
+    docs/faults.md): the first re-plan finds no plan to it, plans to the 412 km rescue
+    orbit instead and aims the cutoff there. The flight is on it within the tolerances,
+    and keeps the mass the optimum after that fault keeps on it (429.00 kg, `ascentgym
+    optimal --fault no_ignition@0`) to 1 kg; without a [rescue] it keeps to the target."""
+    no_ignition = [
+        "faults.enabled=true",
+        "faults.no_ignition_probability=1",
+        "faults.thrust_loss_probability=0",
+        "faults.late_separation_probability=0",
+    ]
+    shooting, _ = nominal
+    rescue = "mission.rescue.circular_altitude_km=412.0"
+    law = ClosedLoopOptimum(initial=shooting)
+    env = gym.make("ascentgym/Ascent-v0", overrides=[*no_ignition, rescue])
+    info = fly(env, law, seed=0).info
+    assert info["fault_kind"] == "no_ignition" and law.aborted_s is not None
+    assert info["is_rescued"] and info["cut_off"] and not info["is_success"]
+    assert info["final_mass_kg"] == pytest.approx(429.0, abs=1.0)
+    # The re-plan that turned: converged (on the rescue), after both target solves failed.
+    (turned,) = [r for r in law.replans if r.time_s == law.aborted_s]
+    assert turned.converged and turned.message.startswith("indirect: "), turned.message
+    assert "; direct: " in turned.message and "rescue: " not in turned.message
+    law = ClosedLoopOptimum(initial=shooting, max_failed_replans=2)
+    fly(gym.make("ascentgym/Ascent-v0", overrides=no_ignition), law, seed=0)
+    assert law.aborted_s is None and law.failures >= 1

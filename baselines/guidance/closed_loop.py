@@ -50,7 +50,10 @@ Rules that keep re-plans well posed:
   direct method's guess, flown from the state on the sensed engine, may fall into the
   ground) is counted in
   :attr:`ClosedLoopOptimum.replans` (``converged = False``, with the solver's message)
-  and the last plan is flown on.
+  and the last plan is flown on;
+* after a fault the target may be out of reach: a re-plan that finds no plan to it plans
+  to the mission's ``[rescue]`` orbit, if it has one, and from then on the flight aims
+  there, its cutoff at that orbit's energy (``Flight.aim``).
 """
 
 from __future__ import annotations
@@ -67,6 +70,7 @@ from ascentgym.baselines.optimal.phases import timeline_phases
 from ascentgym.baselines.optimal.pitch_bounds import PitchBounds
 from ascentgym.baselines.optimal.plan import Plan, make_plan
 from ascentgym.envs.physics.flight import BURNOUT, IGNITION, SEPARATION
+from ascentgym.envs.physics.scenario import rescue_scenario
 from ascentgym.envs.physics.vehicle import Dispersion, VehicleModel
 
 if TYPE_CHECKING:
@@ -252,8 +256,17 @@ class ClosedLoopOptimum:
     #: After this many failed re-plans in a row it stops re-planning and flies its last
     #: plan to the end (from such a state no plan is found again); None: it never stops.
     max_failed_replans: int | None = None
+    #: When a re-plan finds no plan to the target and the mission has a ``[rescue]``, plan
+    #: to the rescue orbit (circular at its altitude in the target plane, as the optimum
+    #: after a fault does, :mod:`~ascentgym.baselines.optimal.faulted`), aim the engine's
+    #: cutoff at its energy and fly on to it; False: keep to the target.
+    rescue: bool = True
     name: str = "optimal_closed_loop"
     replans: list[Replan] = field(default_factory=list, init=False)
+    #: When this episode turned to the rescue orbit (s after lift-off; None: it did not).
+    aborted_s: float | None = field(default=None, init=False)
+    #: The rescue scenario once turned to it.
+    _aimed: Any = field(default=None, init=False, repr=False)
     _scenario: Any = field(default=None, init=False, repr=False)
     _nominal: Plan | None = field(default=None, init=False, repr=False)
     _nominal_shooting: Any = field(default=None, init=False, repr=False)
@@ -306,6 +319,7 @@ class ClosedLoopOptimum:
         self._pitch_bounds = command_pitch_bounds(task) if self.bounded_direct else None
         self._sensed = Dispersion()
         self._vehicle = self._scenario.vehicle
+        self.aborted_s, self._aimed = None, None
 
     def action(self, observation: np.ndarray, task: AscentTask) -> np.ndarray:
         trigger = self._trigger(task.flight)
@@ -376,52 +390,86 @@ class ClosedLoopOptimum:
             if sensed != self._sensed:
                 self._sensed = sensed
                 self._vehicle = self._scenario.vehicle_with(sensed)
-        planning = replace(
-            self._scenario,
-            vehicle=predicted_vehicle(self._vehicle, flight),
-            max_dynamic_pressure_pa=limit_pa,
-        )
+        vehicle = predicted_vehicle(self._vehicle, flight)
+        aimed = self._scenario if self._aimed is None else self._aimed
+        planning = replace(aimed, vehicle=vehicle, max_dynamic_pressure_pa=limit_pa)
         self._last_replan_s = t0
-        messages = []
-        for method in ("indirect", "direct") if self.method == "indirect" else ("direct",):
-            try:
-                solution, iterations = getattr(self, f"_{method}")(planning, flight)
-                plan = make_plan(planning, solution)  # e.g. a mass that ends below zero
-            except SOLVE_FAILURES as error:  # e.g. a direct guess flown into the ground
-                messages.append(f"{method}: {error}")
-                iterations = getattr(error, "iterations", -1)
-                continue
-            if plan.peak_dynamic_pressure_pa > limit_pa * (1.0 + _Q_TOLERANCE):
-                peak_kpa = plan.peak_dynamic_pressure_pa / 1e3
-                messages.append(f"{method}: the plan peaks at {peak_kpa:.1f} kPa")
-                continue
-            low, high = plan_command_range(task, plan, t0)
-            if low < -1.0 - 1e-9 or high > 1.0 + 1e-9:
-                messages.append(f"{method}: the plan's command spans [{low:.3f}, {high:.3f}]")
-                continue
-            if method == "indirect":
-                self._shooting = solution
-            self._plan = plan
-            wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+        messages: list[str] = []
+        iterations = [-1]  # of the last failed solve
+        made = self._plan_to(task, planning, limit_pa, messages, iterations)
+        rescue = rescue_scenario(self._scenario) if made is None and self._may_abort() else None
+        if rescue is not None:
+            planning = replace(rescue, vehicle=vehicle, max_dynamic_pressure_pa=limit_pa)
+            made = self._plan_to(task, planning, limit_pa, messages, iterations, "rescue: ")
+            if made is not None:
+                self._aimed, self.aborted_s = rescue, t0
+                flight.aim(rescue.target_energy)
+        wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+        if made is None:
             self.replans.append(
                 Replan(
-                    t0,
-                    trigger,
-                    True,
-                    wall,
-                    cpu,
-                    iterations,
-                    solution.final_mass_kg,
-                    "; ".join(messages),
-                    method,
-                    (low, high),
+                    t0, trigger, False, wall, cpu, iterations[-1], math.nan, "; ".join(messages)
                 )
             )
             return
-        wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+        method, solution, plan, solved_in, command_range = made
+        if method == "indirect":
+            self._shooting = solution
+        self._plan = plan
         self.replans.append(
-            Replan(t0, trigger, False, wall, cpu, iterations, math.nan, "; ".join(messages))
+            Replan(
+                t0,
+                trigger,
+                True,
+                wall,
+                cpu,
+                solved_in,
+                solution.final_mass_kg,
+                "; ".join(messages),
+                method,
+                command_range,
+            )
         )
+
+    def _may_abort(self) -> bool:
+        """Whether a failed re-plan may turn to the rescue orbit: asked for, and not yet."""
+        return self.rescue and self._aimed is None
+
+    def _plan_to(
+        self,
+        task: AscentTask,
+        planning: Any,
+        limit_pa: float,
+        messages: list[str],
+        iterations: list[int],
+        label: str = "",
+    ) -> tuple[str, Any, Plan, int, tuple[float, float]] | None:
+        """A plan on ``planning`` from the flight's state: indirect (warm), else direct;
+        kept only if it converged, keeps below ``limit_pa`` (Pa) and stays inside the
+        action range. Returns (method, solution, plan, iterations, command range), or
+        None with each method's reason appended to ``messages`` (``label`` first) and
+        a failed solve's iterations to ``iterations``."""
+        flight, t0 = task.flight, float(task.flight.t)
+        for method in ("indirect", "direct") if self.method == "indirect" else ("direct",):
+            try:
+                solution, solved_in = getattr(self, f"_{method}")(planning, flight)
+                plan = make_plan(planning, solution)  # e.g. a mass that ends below zero
+            except SOLVE_FAILURES as error:  # e.g. a direct guess flown into the ground
+                messages.append(f"{label}{method}: {error}")
+                iterations.append(getattr(error, "iterations", -1))
+                continue
+            if plan.peak_dynamic_pressure_pa > limit_pa * (1.0 + _Q_TOLERANCE):
+                peak_kpa = plan.peak_dynamic_pressure_pa / 1e3
+                messages.append(f"{label}{method}: the plan peaks at {peak_kpa:.1f} kPa")
+                continue
+            low, high = plan_command_range(task, plan, t0)
+            if low < -1.0 - 1e-9 or high > 1.0 + 1e-9:
+                messages.append(
+                    f"{label}{method}: the plan's command spans [{low:.3f}, {high:.3f}]"
+                )
+                continue
+            return method, solution, plan, solved_in, (low, high)
+        return None
 
     def _indirect(self, planning: Any, flight: Any) -> tuple[Any, int]:
         """The indirect warm re-solve from the last indirect plan; Newton's iterations."""
