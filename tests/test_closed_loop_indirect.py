@@ -234,7 +234,9 @@ def test_a_plan_that_cannot_be_made_is_a_failed_replan(nominal, monkeypatch):
         return made(*args)
 
     shooting, _ = nominal
-    law = ClosedLoopOptimum(initial=shooting)
+    # Two failures in a row and it flies its last plan on (each failure costs an IPOPT
+    # solve: re-planning to the end took 30 s of the suite).
+    law = ClosedLoopOptimum(initial=shooting, max_failed_replans=2)
     monkeypatch.setattr(closed_loop, "make_plan", first_only)
     info = fly(gym.make("ascentgym/Ascent-v0"), law, seed=0).info
     assert info["cut_off"] and law.replans and law.failures == len(law.replans)
