@@ -82,13 +82,17 @@ def _run_folders(folder: Path) -> list[Path]:
 @pytest.mark.slow
 def test_a_killed_two_seed_sweep_resumes_to_two_complete_runs(tmp_path):
     runs = tmp_path / "sweeps"
+    # The kill must fall while the second trial trains: in a warm Ray worker a trial of
+    # 512 steps took 0.36 s, less than the poll (CI, 2026-12-22), so the trials here
+    # train 8192 steps and the poll is 50 ms.
+    longer = ("--set", "ppo.n_timesteps=8192")
     killed = subprocess.Popen(
-        _command("sweep", "--seeds", "0", "1", "--workers", "1", "--runs", str(runs)),
+        _command("sweep", "--seeds", "0", "1", "--workers", "1", "--runs", str(runs), *longer),
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
     )
     deadline = time.monotonic() + 600
     while not _run_folders(runs) and time.monotonic() < deadline and killed.poll() is None:
-        time.sleep(0.5)
+        time.sleep(0.05)
     os.killpg(killed.pid, signal.SIGKILL)  # the driver and its Ray workers
     killed.wait()
     first = _run_folders(runs)
