@@ -31,7 +31,7 @@ def test_outcomes_rank_target_over_rescue():
     assert outcome({"is_success": False}) == "lost"  # a mission without [rescue]
 
 
-def test_the_gap_is_taken_only_where_law_and_optimum_reach_the_target():
+def test_the_gaps_are_taken_only_where_law_and_optimum_reach_the_same_orbit():
     on_target = faulted_figures({"final_mass_kg": 460.0}, _info(True, False), _own("target"))
     assert on_target["fault_optimum_dv_gap_mps"] == pytest.approx(
         G0 * ISP * math.log(470.0 / 460.0), rel=1e-12
@@ -39,6 +39,14 @@ def test_the_gap_is_taken_only_where_law_and_optimum_reach_the_target():
     rescued = faulted_figures({"final_mass_kg": 395.0}, _info(False, True), _own("rescue"))
     assert math.isnan(rescued["fault_optimum_dv_gap_mps"])
     assert rescued["fault_kind"] == "thrust_loss" and rescued["outcome"] == "rescue"
+    # ... and on the rescue orbit where both reach only that.
+    assert rescued["fault_optimum_rescue_dv_gap_mps"] == pytest.approx(
+        G0 * ISP * math.log(470.0 / 395.0), rel=1e-12
+    )
+    for law, own in (((True, False), "rescue"), ((False, True), "target"),
+                     ((False, True), "lost"), ((False, False), "rescue")):
+        figures = faulted_figures({"final_mass_kg": 395.0}, _info(*law), _own(own))
+        assert math.isnan(figures["fault_optimum_rescue_dv_gap_mps"]), (law, own)
 
 
 def test_the_rates_count_each_outcome_and_the_optimum_is_checked():
@@ -53,6 +61,10 @@ def test_the_rates_count_each_outcome_and_the_optimum_is_checked():
     assert spread["saved_rate"] == 0.75
     assert spread["optimum_rescue_rate"] == 0.5 and spread["optimum_lost_rate"] == 0.25
     assert spread["fault_optimum_gap_episodes"] == 1
+    assert spread["fault_optimum_rescue_gap_episodes"] == 1  # not the lost law's
+    assert spread["fault_optimum_rescue_dv_gap_mps_mean"] == pytest.approx(
+        G0 * ISP * math.log(470.0 / 395.0), rel=1e-12
+    )
     assert spread["beats_optimum_orbit"] == 1  # a rescue where the optimum found none
     assert spread["by_fault"]["no_ignition"] == {
         "episodes": 2, "target_rate": 0.0, "rescue_rate": 0.5, "lost_rate": 0.5
