@@ -54,7 +54,9 @@ def test_times_in_the_rise_move_to_its_end_and_the_end_is_skipped(reference):
     record = reference.record
     end = float(record.times[-1])
     rise_end_s, _ = optimisation_start(reference.scenario)
-    found = optimal_mass_to_go(reference.scenario, record, [0.0, end])
+    # Where the solves start is the point here, not what they find: a few iterations
+    # (the 500 a user gets took 35 s of the suite from the rise end).
+    found = optimal_mass_to_go(reference.scenario, record, [0.0, end], max_iterations=3)
     assert len(found) == 1
     assert rise_end_s <= found[0].time_s < rise_end_s + 1.0
 
