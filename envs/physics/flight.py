@@ -245,20 +245,16 @@ class Flight:
         ops = self.ops
         if ops.is_array:
             aimed = np.zeros(self.n, dtype=bool)
-            aimed[np.arange(self.n) if rows is None else rows] = True
+            aimed[slice(None) if rows is None else rows] = True
             self.cutoff_energy = np.where(aimed, energy_j_kg, self.cutoff_energy)
         else:
             aimed = True
             self.cutoff_energy = energy_j_kg
-        x, y, z, vx, vy, vz = components(self.y, 6)
-        energy = 0.5 * (vx * vx + vy * vy + vz * vz) - self.scenario.mu / ops.sqrt(
-            x * x + y * y + z * z
-        )
-        flying = ops.logical_not(ops.logical_or(self.cut_off, self.crashed))
-        due = ops.logical_and(ops.logical_and(aimed, flying), energy >= energy_j_kg)
+        self._event_values = (None, {})
+        above = self.state_event_values(self.y, ops)[CUTOFF] >= 0.0
+        due = ops.logical_and(ops.logical_and(aimed, self._pending(ops)[CUTOFF]), above)
         if np.any(due):
             self._apply_state_event(CUTOFF, due)
-        self._event_values = (None, {})
 
     def carry(self) -> dict[str, Any]:
         """Everything that changes in flight, per flight (a pytree for a compiled step)."""
