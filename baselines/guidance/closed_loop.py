@@ -267,6 +267,8 @@ class ClosedLoopOptimum:
     aborted_s: float | None = field(default=None, init=False)
     #: The rescue scenario once turned to it.
     _aimed: Any = field(default=None, init=False, repr=False)
+    #: The mission's rescue orbit as a scenario (None without one), built with the nominal.
+    _rescue: Any = field(default=None, init=False, repr=False)
     _scenario: Any = field(default=None, init=False, repr=False)
     _nominal: Plan | None = field(default=None, init=False, repr=False)
     _nominal_shooting: Any = field(default=None, init=False, repr=False)
@@ -311,6 +313,7 @@ class ClosedLoopOptimum:
                     initial = shooting
             self._nominal = make_plan(scenario, initial)
             self._nominal_shooting = shooting
+            self._rescue = rescue_scenario(scenario) if self.rescue else None
         self._plan = self._nominal
         self._shooting = self._nominal_shooting
         self.replans = []
@@ -394,23 +397,19 @@ class ClosedLoopOptimum:
         aimed = self._scenario if self._aimed is None else self._aimed
         planning = replace(aimed, vehicle=vehicle, max_dynamic_pressure_pa=limit_pa)
         self._last_replan_s = t0
-        messages: list[str] = []
-        iterations = [-1]  # of the last failed solve
-        made = self._plan_to(task, planning, limit_pa, messages, iterations)
-        rescue = rescue_scenario(self._scenario) if made is None and self._may_abort() else None
-        if rescue is not None:
-            planning = replace(rescue, vehicle=vehicle, max_dynamic_pressure_pa=limit_pa)
-            made = self._plan_to(task, planning, limit_pa, messages, iterations, "rescue: ")
+        failures: list[tuple[str, int]] = []  # (reason, iterations) of each method tried
+        made = self._plan_to(task, planning, limit_pa, failures)
+        if made is None and self._rescue is not None and self._aimed is None:
+            planning = replace(self._rescue, vehicle=vehicle, max_dynamic_pressure_pa=limit_pa)
+            made = self._plan_to(task, planning, limit_pa, failures, "rescue: ")
             if made is not None:
-                self._aimed, self.aborted_s = rescue, t0
-                flight.aim(rescue.target_energy)
+                self._aimed, self.aborted_s = self._rescue, t0
+                flight.aim(self._rescue.target_energy)
         wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+        message = "; ".join(reason for reason, _ in failures)
         if made is None:
-            self.replans.append(
-                Replan(
-                    t0, trigger, False, wall, cpu, iterations[-1], math.nan, "; ".join(messages)
-                )
-            )
+            last = failures[-1][1] if failures else -1
+            self.replans.append(Replan(t0, trigger, False, wall, cpu, last, math.nan, message))
             return
         method, solution, plan, solved_in, command_range = made
         if method == "indirect":
@@ -425,48 +424,42 @@ class ClosedLoopOptimum:
                 cpu,
                 solved_in,
                 solution.final_mass_kg,
-                "; ".join(messages),
+                message,
                 method,
                 command_range,
             )
         )
-
-    def _may_abort(self) -> bool:
-        """Whether a failed re-plan may turn to the rescue orbit: asked for, and not yet."""
-        return self.rescue and self._aimed is None
 
     def _plan_to(
         self,
         task: AscentTask,
         planning: Any,
         limit_pa: float,
-        messages: list[str],
-        iterations: list[int],
+        failures: list[tuple[str, int]],
         label: str = "",
     ) -> tuple[str, Any, Plan, int, tuple[float, float]] | None:
         """A plan on ``planning`` from the flight's state: indirect (warm), else direct;
         kept only if it converged, keeps below ``limit_pa`` (Pa) and stays inside the
         action range. Returns (method, solution, plan, iterations, command range), or
-        None with each method's reason appended to ``messages`` (``label`` first) and
-        a failed solve's iterations to ``iterations``."""
+        None with each method's reason (``label`` first) and iterations (-1 when the
+        solver gave none) appended to ``failures``."""
         flight, t0 = task.flight, float(task.flight.t)
         for method in ("indirect", "direct") if self.method == "indirect" else ("direct",):
             try:
                 solution, solved_in = getattr(self, f"_{method}")(planning, flight)
                 plan = make_plan(planning, solution)  # e.g. a mass that ends below zero
             except SOLVE_FAILURES as error:  # e.g. a direct guess flown into the ground
-                messages.append(f"{label}{method}: {error}")
-                iterations.append(getattr(error, "iterations", -1))
+                failures.append((f"{label}{method}: {error}", getattr(error, "iterations", -1)))
                 continue
             if plan.peak_dynamic_pressure_pa > limit_pa * (1.0 + _Q_TOLERANCE):
                 peak_kpa = plan.peak_dynamic_pressure_pa / 1e3
-                messages.append(f"{label}{method}: the plan peaks at {peak_kpa:.1f} kPa")
+                peak = f"the plan peaks at {peak_kpa:.1f} kPa"
+                failures.append((f"{label}{method}: {peak}", solved_in))
                 continue
             low, high = plan_command_range(task, plan, t0)
             if low < -1.0 - 1e-9 or high > 1.0 + 1e-9:
-                messages.append(
-                    f"{label}{method}: the plan's command spans [{low:.3f}, {high:.3f}]"
-                )
+                span = f"the plan's command spans [{low:.3f}, {high:.3f}]"
+                failures.append((f"{label}{method}: {span}", solved_in))
                 continue
             return method, solution, plan, solved_in, (low, high)
         return None
