@@ -47,8 +47,8 @@ def faulted_figures(
         "fault_size": float(info["fault_size"]),
     }
     if own is not None:
-        gap = own.dv_gap_mps(figures["final_mass_kg"]) if own.orbit != "lost" else math.nan
-        same = out["outcome"] == own.orbit
+        gap = own.dv_gap_mps(figures["final_mass_kg"])
+        same = out["outcome"] == own.orbit  # a lost optimum has no gap: neither is taken
         out.update(
             seed=own.seed,
             fault_optimum_orbit=own.orbit,

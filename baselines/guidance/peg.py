@@ -153,20 +153,21 @@ class PoweredExplicitGuidance:
         events = sum(bool(done) for done in flight.event_done)
         vehicle = predicted_vehicle(scenario.vehicle, flight)
         arcs = burn_arcs(vehicle, t, float(flight.y[6]))
-        solution, cycles = self._solve(task, arcs, events, r, v)
+        target = self._plane_through(scenario, r)
+        solution, cycles = self._solve(task, target, arcs, events, r, v)
         if self._out_of_reach(solution):
             self._solution = None  # cycled afresh from the state
-            solution, cycles = self._solve(task, arcs, events, r, v)
+            solution, cycles = self._solve(task, target, arcs, events, r, v)
             self._short_cycles = 0
             if self._short(solution) and self._abort(task):
                 self._solution = None
-                solution, cycles = self._solve(task, arcs, events, r, v)
+                target = self._plane_through(scenario, r)
+                solution, cycles = self._solve(task, target, arcs, events, r, v)
         self._solution, self._events_seen = solution, events
         # The command is held over the control step: the law's direction at its middle,
         # as an angle above the horizontal in the target plane (the yaw is the env's).
         up = np.array(scenario.body.up(*r.tolist(), SCALAR))
         direction = solution.direction(t + 0.5 * task.dt)
-        target = self._plane_through(scenario, r)
         pitch = math.atan2(float(direction @ up), float(direction @ target.downrange(r)))
         self.calls.append(
             PegCall(
@@ -180,13 +181,19 @@ class PoweredExplicitGuidance:
         return pitch
 
     def _solve(
-        self, task: AscentTask, arcs: list, events: int, r: np.ndarray, v: np.ndarray
+        self,
+        task: AscentTask,
+        target: PegTarget,
+        arcs: list,
+        events: int,
+        r: np.ndarray,
+        v: np.ndarray,
     ) -> tuple[PegSolution, int]:
-        """This call's PEG solution at ``(r, v)`` (m, m/s) and the cycles it took: cycled
-        to convergence on the first call, one cycle from the last solution after."""
+        """This call's PEG solution for ``target`` at ``(r, v)`` (m, m/s) and the cycles
+        it took: cycled to convergence on the first call, one cycle from the last solution
+        after."""
         scenario, t = task.scenario, float(task.flight.t)
         previous = self._solution
-        target = self._plane_through(scenario, r)
         if previous is None:
             start = first_guess(scenario.body, target, arcs, t, r, v)
             solution, cycles = converge(
