@@ -19,7 +19,6 @@ saved after it: that model was flown and judged like any other.
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -157,9 +156,8 @@ class BestModelCallback(BaseCallback):
 
     def _dispersed_env(self) -> AscentVectorEnv:
         if self._dispersed is None:
-            spec = replace(self.spec, dispersions=replace(self.spec.dispersions, enabled=True))
-            if spec.training.faults:  # a faults run is picked on faulted flights
-                spec = replace(spec, faults=replace(spec.faults, enabled=True))
+            # A faults run is picked on faulted flights.
+            spec = self.spec.drawing(True, self.spec.training.faults or None)
             self._dispersed = AscentVectorEnv(
                 self.spec.training.eval_episodes,
                 spec,

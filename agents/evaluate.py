@@ -32,7 +32,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -73,7 +73,7 @@ def make_env(spec: ExperimentSpec, dispersions: bool = False) -> gym.Env:
     import ascentgym.envs.registration  # noqa: F401  (registers the envs)
 
     if dispersions:
-        spec = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+        spec = spec.drawing(dispersions=True)
     return gym.make("ascentgym/Ascent-v0", experiment=spec)
 
 
@@ -179,7 +179,7 @@ def fly_batched(
     from ascentgym.envs.vector_env import AscentVectorEnv
 
     if dispersions:
-        spec = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+        spec = spec.drawing(dispersions=True)
     venv = AscentVectorEnv(len(seeds), experiment=spec, autoreset_mode="SameStep")
     observation, _ = venv.reset(seed=list(seeds))
     law.reset(venv.task)
@@ -306,7 +306,7 @@ def evaluate_law(
     if episodes > 1 or dispersions or faults:
         seeds = [seed + k for k in range(episodes)]
         started = time.perf_counter()
-        flown_spec = replace(spec, faults=replace(spec.faults, enabled=True)) if faults else spec
+        flown_spec = spec.drawing(faults=faults or None)
         infos = fly_episodes(timed, flown_spec, seeds, dispersions, batched)
         wall = time.perf_counter() - started
         flown = judge_episodes(infos, reference, dispersions, own_optima, faults)

@@ -54,11 +54,10 @@ def faulted_flights_figure(
     """Fly ``laws`` on the faulted episodes ``seeds`` of ``spec`` (faults on), solve their
     optima from ``reference`` (the evaluation's :class:`~.evaluate.Reference`) and draw
     them into ``path``."""
-    from dataclasses import replace
 
     from ascentgym.agents.evaluate import make_env
 
-    spec = replace(spec, faults=replace(spec.faults, enabled=True))
+    spec = spec.drawing(faults=True)
     env = make_env(spec)
     cases = []
     for seed in seeds:

@@ -111,7 +111,7 @@ def demonstrations(spec: ExperimentSpec, flights: int, progress: bool = True) ->
     its own seed, and keep every control step's (observation, action) until it ends."""
     from ascentgym.agents.evaluate import reference_optimum
 
-    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+    dispersed = spec.drawing(dispersions=True)
     reference = reference_optimum(spec)
     seeds, plans = [], []
     for seed in tqdm(imitation_seeds(flights), desc="demonstrations", disable=not progress):
@@ -238,7 +238,7 @@ def expert_labels(
     global _ROUND
     normalizer = env if isinstance(env, VecNormalize) else None
     student = PPOGuidance(model, normalizer, float64=False)  # as PPO's rollouts act
-    dispersed = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+    dispersed = spec.drawing(dispersions=True)
     _ROUND = (student, reference_optimum(spec), dispersed, make_env(spec, dispersions=True))
     workers = min(len(seeds), workers or len(os.sched_getaffinity(0)))
     bar = {"desc": "expert labels", "unit": "flight", "total": len(seeds), "disable": not progress}

@@ -301,7 +301,7 @@ def episode_optimum(
     """The own optimum of the dispersed episode seeded ``seed`` of ``spec`` (its
     dispersions taken as enabled): ``scenario`` is the nominal one, ``nominal`` its
     indirect optimum."""
-    spec = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+    spec = spec.drawing(dispersions=True)
     return solve_flight_optimum(
         nominal, flight_scenario(spec, scenario, seed), seed, wind_method
     )
@@ -350,9 +350,9 @@ class OwnOptimumCache:
         faulted: bool = False,
     ) -> None:
         if faulted:
-            self.spec = replace(spec, faults=replace(spec.faults, enabled=True))
+            self.spec = spec.drawing(faults=True)
         else:
-            self.spec = replace(spec, dispersions=replace(spec.dispersions, enabled=True))
+            self.spec = spec.drawing(dispersions=True)
         self.wind_method = wind_method
         self.faulted = faulted
         key = experiment_key(self.spec, wind_method, faulted)

@@ -10,8 +10,6 @@ see the states the optimum flies through. Evaluation always starts from the pad.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 from ascentgym.baselines.guidance.open_loop import pitch_action, solve_open_loop
 from ascentgym.envs.config import ExperimentSpec
@@ -21,7 +19,7 @@ from ascentgym.envs.task import AscentTask
 def reference_flights(spec: ExperimentSpec) -> AscentTask:
     """A batch whose flight ``k`` has flown ``k`` control steps of the indirect optimum's
     open-loop pitch (nominal vehicle, no wind), for ``k`` = 0 .. max_s / control step."""
-    nominal = replace(spec, dispersions=replace(spec.dispersions, enabled=False))
+    nominal = spec.drawing(dispersions=False)
     steps = int(spec.training.reference_start_max_s // spec.env.control_step_s)
     task = AscentTask(nominal, batch=steps + 1)
     task.start([np.random.default_rng(0)] * (steps + 1))  # nominal: nothing is drawn

@@ -28,7 +28,6 @@ import functools
 import json
 import math
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -84,11 +83,8 @@ def make_training_env(spec: ExperimentSpec) -> VecEnv:
     """The batched env for training: the SB3 adapter, episode statistics, normalisation;
     its copies draw the dispersions with ``training.dispersions`` and the faults with
     ``training.faults``."""
-    flown = spec
-    if spec.training.dispersions:
-        flown = replace(flown, dispersions=replace(flown.dispersions, enabled=True))
-    if spec.training.faults:
-        flown = replace(flown, faults=replace(flown.faults, enabled=True))
+    training = spec.training  # a flag left off keeps the env's own setting
+    flown = spec.drawing(training.dispersions or None, training.faults or None)
     copies = AscentSB3VecEnv(spec.ppo.n_envs, flown)
     if spec.training.reference_start_fraction > 0:
         copies.vector_env.set_reference_starts(

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import copy
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -377,6 +377,18 @@ class ExperimentSpec:
     #: The search space of ``ascentgym tune`` (``[[search]]`` tables); unused by training.
     search: tuple[SearchDimensionSpec, ...] = ()
     description: str = ""
+
+    def drawing(
+        self, dispersions: bool | None = None, faults: bool | None = None
+    ) -> ExperimentSpec:
+        """This experiment with its ``[dispersions]`` and ``[faults]`` draws switched on
+        or off (``None``: as they are)."""
+        spec = self
+        if dispersions is not None:
+            spec = replace(spec, dispersions=replace(spec.dispersions, enabled=dispersions))
+        if faults is not None:
+            spec = replace(spec, faults=replace(spec.faults, enabled=faults))
+        return spec
 
     def check(self) -> list[tuple[str, str]]:
         if self.seed + self.ppo.n_envs - 1 > MAX_SEED:
